@@ -1,0 +1,40 @@
+#pragma once
+// Stable key-value radix sort of uint32 pairs on the GPU, by the low `key_bits` bits of the key
+// (1..32); higher key bits are ignored and carried along. 4 bits per pass.
+
+#include "engine/commands.hpp"
+#include "engine/pipeline.hpp"
+#include "engine/primitives/scan.hpp"
+
+namespace e2egs::engine {
+
+class RadixSort {
+ public:
+  class Scratch {
+   public:
+    Scratch() = default;
+    Scratch(const Context& context, uint32_t max_count);
+    uint32_t capacity() const noexcept { return capacity_; }
+
+   private:
+    friend class RadixSort;
+    Buffer keys_, values_, histogram_;
+    Scan::Scratch scan_;
+    uint32_t capacity_ = 0;
+  };
+
+  explicit RadixSort(PipelineCache& cache);
+
+  // Sorts in place: the result is in `keys` / `values`. The caller adds a barrier before reading.
+  void record(CommandBatch& batch, const BufferRange& keys, const BufferRange& values, uint32_t count,
+              uint32_t key_bits, Scratch& scratch) const;
+
+  static uint32_t passes(uint32_t key_bits);
+
+ private:
+  Scan scan_;
+  const ComputePipeline& histogram_;
+  const ComputePipeline& scatter_;
+};
+
+}  // namespace e2egs::engine

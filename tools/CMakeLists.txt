@@ -1,0 +1,10 @@
+add_executable(e2egs
+  cmd_accumulate.cpp
+  cmd_bench.cpp
+  cmd_devices.cpp
+  main.cpp
+)
+target_compile_definitions(e2egs PRIVATE E2EGS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(e2egs PRIVATE e2egs_host CLI11::CLI11 OpenImageIO::OpenImageIO e2egs_warnings)
+# The binary lands at the top of the build tree: build/e2egs.
+set_target_properties(e2egs PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

@@ -1,0 +1,98 @@
+// e2egs accumulate: one event map over a time window, written as an image.
+
+#include "engine/context.hpp"
+#include "engine/pipeline.hpp"
+#include "host/events/ecd_reader.hpp"
+#include "host/gpu/event_maps.hpp"
+#include "host/io/atomic_write.hpp"
+#include "host/io/image_io.hpp"
+#include "host/io/input_error.hpp"
+#include "tools/commands.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+namespace e2egs::tools {
+namespace {
+
+struct AccumulateOptions {
+  std::filesystem::path events;
+  double t0 = 0, t1 = 0;
+  std::filesystem::path out;
+  float contrast = 0.2f;
+  uint32_t width = 0, height = 0;
+  DeviceOptions device;
+};
+
+void run_accumulate(const AccumulateOptions& o) {
+  using host::InputError;
+  if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
+  if (!(o.contrast > 0)) throw InputError(fmt::format("--contrast must be positive, got {}", o.contrast));
+  if ((o.width == 0) != (o.height == 0)) throw InputError("--width and --height go together");
+  host::check_writable(o.out);
+  if (!std::unique_ptr<OIIO::ImageOutput>(OIIO::ImageOutput::create(o.out.string())))
+    throw InputError(fmt::format("{}: no image format for extension '{}' (use .png or .exr)", o.out.string(),
+                                 o.out.extension().string()));
+
+  std::filesystem::path events_txt = o.events;
+  if (std::filesystem::is_directory(events_txt)) events_txt /= "events.txt";
+  std::optional<host::SensorSize> sensor;
+  if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
+  else sensor = host::ecd_sensor_size(events_txt.parent_path());
+  if (!sensor)
+    throw InputError(fmt::format("{}: sensor size unknown: pass --width and --height (no frame listed in an "
+                                 "images.txt beside it)",
+                                 events_txt.string()));
+
+  const auto start = std::chrono::steady_clock::now();
+  host::EventStream events = host::read_ecd_events(events_txt, sensor);
+  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto [first, last] = events.index_range(o.t0, o.t1);
+  if (first == last) {
+    if (events.empty()) throw InputError(fmt::format("{}: holds no events", events_txt.string()));
+    throw InputError(fmt::format("no events in [{}, {}) s; {} spans [{}, {}] s", o.t0, o.t1, events_txt.string(),
+                                 events.t.front(), events.t.back()));
+  }
+  fmt::print("read {} events from {} in {:.2f} s ({:.1f} M events/s)\n", events.size(), events_txt.string(), read_s,
+             static_cast<double>(events.size()) / read_s * 1e-6);
+
+  engine::Context context({.device = o.device.device, .validation = o.device.validation});
+  engine::PipelineCache cache(context);
+  engine::Profiler profiler;
+  host::DeviceEvents device_events(context, events);
+  const host::IndexWindow window{static_cast<uint32_t>(first), static_cast<uint32_t>(last)};
+  const host::EventMaps maps = host::accumulate_event_maps(context, cache, device_events, {&window, 1},
+                                                           {o.contrast, o.contrast}, o.device.profile ? &profiler : nullptr);
+  host::write_signed_map(o.out, sensor->width, sensor->height, maps.maps);
+  fmt::print("wrote {} ({}x{}, {} events in [{}, {}) s, contrast {}) on {}\n", o.out.string(), sensor->width,
+             sensor->height, last - first, o.t0, o.t1, o.contrast, context.info().name);
+  if (o.device.profile) fmt::print("{}", profiler.report());
+}
+
+}  // namespace
+
+void register_accumulate(CLI::App& app) {
+  auto options = std::make_shared<AccumulateOptions>();
+  auto* command = app.add_subcommand(
+      "accumulate",
+      "Accumulate the events of [t0, t1) into an event map E = C * sum(polarity) per pixel.\n"
+      "PNG output: diverging colour map (red positive, blue negative) normalised to the 99th\n"
+      "percentile of |E|. EXR output: the raw float values of E, one channel.");
+  command->add_option("--events", options->events, "ECD events.txt (t x y p per line) or its folder")
+      ->required()
+      ->check(CLI::ExistingPath);
+  command->add_option("--t0", options->t0, "Window start, seconds (inclusive)")->required();
+  command->add_option("--t1", options->t1, "Window end, seconds (exclusive)")->required();
+  command->add_option("--out", options->out, "Output image: .png or .exr")->required();
+  command->add_option("--contrast", options->contrast, "Contrast threshold C")->capture_default_str();
+  command->add_option("--width", options->width, "Sensor width (default: from the folder's first frame)");
+  command->add_option("--height", options->height, "Sensor height");
+  add_device_options(*command, options->device);
+  command->callback([options] { run_accumulate(*options); });
+}
+
+}  // namespace e2egs::tools

@@ -1,0 +1,35 @@
+// e2egs devices: the Vulkan devices of this machine and what the engine can use on each.
+
+#include "engine/context.hpp"
+#include "tools/commands.hpp"
+
+#include <fmt/format.h>
+
+namespace e2egs::tools {
+
+void register_devices(CLI::App& app) {
+  auto* command = app.add_subcommand("devices", "List Vulkan devices with the features the engine uses");
+  command->callback([] {
+    const auto devices = engine::Context::list_devices();
+    if (devices.empty()) {
+      fmt::print("no Vulkan devices found (install mesa-vulkan-drivers for lavapipe)\n");
+      return;
+    }
+    const engine::DeviceInfo* chosen = nullptr;
+    try {
+      chosen = &engine::Context::choose_device(devices, "");
+    } catch (const std::exception&) {
+    }
+    fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>13}  {}\n", "index", "name", "type", "vulkan", "subgroup",
+               "float32 atom", "status");
+    for (const engine::DeviceInfo& d : devices) {
+      const auto missing = d.missing_requirements();
+      std::string status = missing.empty() ? (chosen == &d ? "usable (default)" : "usable") : "unusable: lacks ";
+      for (size_t i = 0; i < missing.size(); ++i) status += (i ? ", " : "") + missing[i];
+      fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>13}  {}\n", d.index, d.name, d.type_name(),
+                 d.api_version_string(), d.subgroup_size, d.float32_atomic_add_buffer ? "yes" : "no", status);
+    }
+  });
+}
+
+}  // namespace e2egs::tools

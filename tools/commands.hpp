@@ -1,0 +1,22 @@
+#pragma once
+// Each subcommand of the e2egs program registers itself on the top-level CLI11 app.
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+namespace e2egs::tools {
+
+// Options every GPU subcommand takes.
+struct DeviceOptions {
+  std::string device;
+  bool validation = false;
+  bool profile = false;
+};
+void add_device_options(CLI::App& command, DeviceOptions& options);
+
+void register_devices(CLI::App& app);
+void register_accumulate(CLI::App& app);
+void register_bench(CLI::App& app);
+
+}  // namespace e2egs::tools

@@ -1,0 +1,44 @@
+// e2egs: pose-free 3D reconstruction from an event camera (Event-to-Edge Gaussian Splatting).
+
+#include "tools/commands.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+
+#ifndef E2EGS_VERSION
+#define E2EGS_VERSION "unknown"
+#endif
+
+namespace e2egs::tools {
+
+void add_device_options(CLI::App& command, DeviceOptions& options) {
+  command.add_option("--device", options.device,
+                     "Vulkan device: index or name substring (see 'e2egs devices'); default: the best one");
+  command.add_flag("--validation", options.validation, "Run under the Vulkan validation layer");
+  command.add_flag("--profile", options.profile, "Print GPU time per pass");
+}
+
+}  // namespace e2egs::tools
+
+int main(int argc, char** argv) {
+  CLI::App app{"e2egs: pose-free 3D reconstruction from an event camera alone\n"
+               "(Event-to-Edge Gaussian Splatting on Vulkan compute)",
+               "e2egs"};
+  app.set_version_flag("--version", std::string("e2egs ") + E2EGS_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  e2egs::tools::register_devices(app);
+  e2egs::tools::register_accumulate(app);
+  e2egs::tools::register_bench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "e2egs: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
