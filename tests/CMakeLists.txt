@@ -1,2 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+add_executable(e2egs_tests
+  gpu_test.cpp
+  engine/test_radix_sort.cpp
+  engine/test_reduce.cpp
+  engine/test_scan.cpp
+  host/test_ecd_reader.cpp
+  host/test_event_maps.cpp
+  host/test_image_io.cpp
+  tools/test_cli.cpp
+)
+target_include_directories(e2egs_tests PRIVATE "${PROJECT_SOURCE_DIR}")
+target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>")
+target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main e2egs_warnings)
+add_dependencies(e2egs_tests e2egs)
+
+# Each test runs in its own process under the validation layer; compiled shaders are cached in
+# the build tree so that reruns skip LLVM compilation on lavapipe.
+set(test_environment
+  "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache"
+  "E2EGS_TEST_VALIDATION=1")
+gtest_discover_tests(e2egs_tests
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 600)

@@ -32,6 +32,14 @@ int main(int argc, char** argv) {
   e2egs::tools::register_devices(app);
   e2egs::tools::register_accumulate(app);
   e2egs::tools::register_bench(app);
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
+    if (!known) {
+      std::fprintf(stderr, "e2egs: unknown command '%s' (see 'e2egs --help')\n", argv[1]);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,157 @@
+// The e2egs program as a user runs it: exit codes, messages, and the files it leaves.
+
+#include "host/io/image_io.hpp"
+#include "tests/temp_dir.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <random>
+#include <sys/wait.h>
+
+#ifndef E2EGS_BINARY
+#error "E2EGS_BINARY must name the e2egs executable"
+#endif
+
+namespace e2egs::testing {
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string command = std::string(E2EGS_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string output;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+// A small ECD events.txt with known contents; returns per-pixel (n+, n-) inside [t0, t1).
+struct Sample {
+  std::filesystem::path events;
+  uint32_t width = 20, height = 10;
+  std::vector<int> positive, negative;
+};
+Sample write_sample(const TempDir& dir, double t0, double t1) {
+  Sample s;
+  s.positive.assign(s.width * s.height, 0);
+  s.negative.assign(s.width * s.height, 0);
+  std::mt19937 rng(11);
+  std::string text = "# synthetic\n";
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i * 0.001;
+    const uint32_t x = rng() % s.width, y = rng() % s.height, p = rng() % 2;
+    text += std::to_string(t) + " " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(p) + "\n";
+    const double t_written = std::stod(std::to_string(t));
+    if (t_written >= t0 && t_written < t1) (p ? s.positive : s.negative)[y * s.width + x] += 1;
+  }
+  s.events = dir.write("seq/events.txt", text);
+  return s;
+}
+
+TEST(Cli, VersionAndHelp) {
+  const CliRun version = run("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_TRUE(contains(version.output, "e2egs ")) << version.output;
+  for (const char* sub : {"", "devices", "accumulate", "bench", "bench primitives", "bench accumulate"}) {
+    const CliRun help = run(std::string(sub) + " --help");
+    EXPECT_EQ(help.exit_code, 0) << sub;
+    EXPECT_TRUE(contains(help.output, "Usage")) << sub << ": " << help.output;
+  }
+}
+
+TEST(Cli, DevicesListsAUsableDevice) {
+  const CliRun devices = run("devices");
+  EXPECT_EQ(devices.exit_code, 0) << devices.output;
+  EXPECT_TRUE(contains(devices.output, "usable (default)")) << devices.output;
+  EXPECT_TRUE(contains(devices.output, "float32 atom")) << devices.output;
+}
+
+TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
+  TempDir dir;
+  const double t0 = 0.25, t1 = 1.5;
+  const float contrast = 0.25f;
+  const Sample s = write_sample(dir, t0, t1);
+  const auto out = dir / "map.exr";
+  const CliRun r = run("accumulate --validation --events " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
+                    " --width 20 --height 10 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(contains(r.output, "vulkan ")) << "validation messages:\n" << r.output;
+  const host::Image image = host::read_image(out);
+  ASSERT_EQ(image.size.width, s.width);
+  ASSERT_EQ(image.size.height, s.height);
+  ASSERT_EQ(image.size.channels, 1u);
+  for (size_t p = 0; p < image.pixels.size(); ++p)
+    EXPECT_NEAR(image.pixels[p], contrast * (s.positive[p] - s.negative[p]), 1e-6) << "pixel " << p;
+}
+
+TEST(Cli, AccumulatePngAndSensorSizeFromFrames) {
+  TempDir dir;
+  const Sample s = write_sample(dir, 0, 1);
+  std::vector<float> frame(s.width * s.height, 0.5f);
+  std::filesystem::create_directories(dir / "seq/images");
+  host::write_image(dir / "seq/images/0.png", s.width, s.height, 1, frame);
+  dir.write("seq/images.txt", "0.0 images/0.png\n");
+  const auto out = dir / "map.png";
+  const CliRun r = run("accumulate --events " + (dir / "seq").string() + " --t0 0 --t1 1 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::Image image = host::read_image(out);
+  EXPECT_EQ(image.size.width, s.width);
+  EXPECT_EQ(image.size.channels, 3u);
+}
+
+// Every bad input: non-zero exit, a message naming the problem, and no output file.
+TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
+  TempDir dir;
+  const Sample s = write_sample(dir, 0, 1);
+  const auto bad = dir.write("bad/events.txt", "0.1 1 2 1\n0.2 1 2 1\n0.3 1 x 1\n");
+  const std::string ev = " --events " + s.events.string() + " --width 20 --height 10";
+  const auto out = dir / "out.exr";
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {"accumulate" + ev + " --t0 0 --t1 1 --out " + out.string() + " --bogus", "--bogus"},
+      {"frobnicate", "unknown command 'frobnicate'"},
+      {"accumulate --events " + (dir / "missing.txt").string() + " --t0 0 --t1 1 --out " + out.string(), "missing.txt"},
+      {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "no/such/dir/out.exr").string(), "does not exist"},
+      {"accumulate" + ev + " --t0 50 --t1 60 --out " + out.string(), "no events in [50, 60)"},
+      {"accumulate" + ev + " --t0 1 --t1 0.5 --out " + out.string(), "must be greater"},
+      {"accumulate" + ev + " --t0 0 --t1 1 --device 7 --out " + out.string(), "device index 7 out of range"},
+      {"accumulate" + ev + " --t0 0 --t1 1 --device no-such-gpu --out " + out.string(), "no-such-gpu"},
+      {"accumulate --events " + bad.string() + " --width 20 --height 10 --t0 0 --t1 1 --out " + out.string(),
+       "events.txt:3:"},
+      {"accumulate --events " + s.events.string() + " --width 5 --height 5 --t0 0 --t1 1 --out " + out.string(),
+       "outside the 5x5 sensor"},
+      {"accumulate --events " + s.events.string() + " --t0 0 --t1 1 --out " + out.string(), "sensor size unknown"},
+      {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "out.xyz").string(), "no image format"},
+      {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args << "\n" << r.output;
+    EXPECT_TRUE(contains(r.output, c.expected)) << c.args << "\nexpected '" << c.expected << "' in:\n" << r.output;
+    // One line of error, no crash dump.
+    EXPECT_FALSE(contains(r.output, "terminate called")) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.xyz")) << c.args;
+  }
+  // Nothing but the inputs is left in the folder (no temporaries).
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_TRUE(entry.path().filename() == "seq" || entry.path().filename() == "bad") << entry.path();
+}
+
+}  // namespace
+}  // namespace e2egs::testing
