@@ -1,12 +1,6 @@
-add_library(e2egs_host STATIC
-  events/ecd_reader.cpp
-  events/event_stream.cpp
-  gpu/event_maps.cpp
-  io/atomic_write.cpp
-  io/image_io.cpp
-  io/input_error.cpp
-  io/mapped_file.cpp
-)
+# Every .cpp below host/ belongs to the library (one folder per part: events/, camera/, ...).
+file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+add_library(e2egs_host STATIC ${host_sources})
 target_include_directories(e2egs_host PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(e2egs_host
   PUBLIC e2egs_engine Eigen3::Eigen

@@ -1,16 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(e2egs_tests
-  gpu_test.cpp
-  engine/test_radix_sort.cpp
-  engine/test_reduce.cpp
-  engine/test_scan.cpp
-  host/test_ecd_reader.cpp
-  host/test_event_maps.cpp
-  host/test_image_io.cpp
-  tools/test_cli.cpp
-)
+# Every .cpp below tests/ (suites mirror engine/, host/ and tools/).
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+add_executable(e2egs_tests ${test_sources})
 target_include_directories(e2egs_tests PRIVATE "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>")
 target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main e2egs_warnings)
