@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <thread>
 
 namespace e2egs::host {
 
@@ -29,11 +30,22 @@ DeviceEvents::DeviceEvents(const engine::Context& context, const EventStream& ev
   engine::upload(context, packed_, pack_events(events));
 }
 
-EventMapBuffers::EventMapBuffers(const engine::Context& context, SensorSize sensor_size, uint32_t window_capacity)
+uint32_t default_count_replicas(const engine::DeviceInfo& device, SensorSize sensor, uint32_t windows) {
+  if (device.type != VK_PHYSICAL_DEVICE_TYPE_CPU) return 1;
+  const uint64_t plane_bytes = uint64_t{2} * windows * sensor.width * sensor.height * sizeof(uint32_t);
+  const uint64_t fit = std::max<uint64_t>(1, device.max_storage_buffer_range / std::max<uint64_t>(1, plane_bytes));
+  const uint32_t threads = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+  return static_cast<uint32_t>(std::min<uint64_t>(threads, fit));
+}
+
+EventMapBuffers::EventMapBuffers(const engine::Context& context, SensorSize sensor_size, uint32_t window_capacity,
+                                 uint32_t replica_count)
     : sensor(sensor_size),
       capacity(window_capacity),
+      replicas(replica_count ? replica_count : default_count_replicas(context.info(), sensor_size, window_capacity)),
       windows(engine::device_buffer<shared::EventWindow>(context, window_capacity, "event windows")),
-      counts(engine::device_buffer<uint32_t>(context, size_t{2} * window_capacity * pixels(), "event counts")),
+      counts(engine::device_buffer<uint32_t>(context, size_t{2} * replicas * window_capacity * pixels(),
+                                             "event counts")),
       maps(engine::device_buffer<float>(context, size_t{window_capacity} * pixels(), "event maps")) {}
 
 EventMapAccumulator::EventMapAccumulator(engine::PipelineCache& cache)
@@ -63,18 +75,21 @@ void EventMapAccumulator::record(engine::CommandBatch& batch, const DeviceEvents
 
   batch.update(BufferRange(out.windows, 0, gpu_windows.size() * sizeof(shared::EventWindow)),
                std::as_bytes(std::span(gpu_windows)));
-  const BufferRange counts(out.counts, 0, 2 * window_count * pixels * sizeof(uint32_t));
+  // Replica r's planes start at r * replica_stride; only the planes of these windows are used.
+  const size_t replica_stride = size_t{2} * window_count * pixels;
+  const BufferRange counts(out.counts, 0, out.replicas * replica_stride * sizeof(uint32_t));
   batch.fill(counts, 0);
   batch.barrier();
 
   const uint32_t groups_per_window = std::max(1u, (longest + ACCUMULATE_EVENTS_PER_GROUP - 1) / ACCUMULATE_EVENTS_PER_GROUP);
-  const shared::AccumulatePush push{out.sensor.width, out.sensor.height, window_count, groups_per_window};
+  const shared::AccumulatePush push{out.sensor.width, out.sensor.height, window_count, groups_per_window,
+                                    out.replicas};
   batch.dispatch(count_, {BufferRange(events.packed()), BufferRange(out.windows), counts}, push,
                  engine::linear_groups(device, uint64_t{groups_per_window} * window_count, 1));
   batch.barrier();
 
-  const shared::FinalizePush finalize{static_cast<uint32_t>(pixels), window_count, contrast.positive,
-                                      contrast.negative};
+  const shared::FinalizePush finalize{static_cast<uint32_t>(pixels), window_count, out.replicas,
+                                      contrast.positive, contrast.negative};
   const BufferRange maps(out.maps, 0, window_count * pixels * sizeof(float));
   batch.dispatch(finalize_, {counts, maps}, finalize,
                  engine::linear_groups(device, window_count * pixels, ACCUMULATE_FINALIZE_WORKGROUP_SIZE));

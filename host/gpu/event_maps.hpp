@@ -38,13 +38,19 @@ class DeviceEvents {
   SensorSize sensor_;
 };
 
+// How many copies of the count planes a device wants (see accumulate_shared.h): one per CPU
+// thread on CPU devices, one on GPUs; fewer when the planes would not fit one storage buffer.
+uint32_t default_count_replicas(const engine::DeviceInfo& device, SensorSize sensor, uint32_t windows);
+
 // Output of one accumulation batch, reusable across batches of up to `capacity` windows.
 struct EventMapBuffers {
-  EventMapBuffers(const engine::Context& context, SensorSize sensor, uint32_t capacity);
+  // replicas = 0: default_count_replicas.
+  EventMapBuffers(const engine::Context& context, SensorSize sensor, uint32_t capacity, uint32_t replicas = 0);
   SensorSize sensor;
   uint32_t capacity;
+  uint32_t replicas;
   engine::Buffer windows;  // EventWindow[capacity]
-  engine::Buffer counts;   // uint[capacity][2][height][width]
+  engine::Buffer counts;   // uint[replicas][capacity][2][height][width]; replica 0 holds the result
   engine::Buffer maps;     // float[capacity][height][width]
   size_t pixels() const noexcept { return size_t{sensor.width} * sensor.height; }
 };

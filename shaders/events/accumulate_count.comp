@@ -18,7 +18,9 @@ void main() {
   const uint chunk = group - window * pc.groups_per_window;
   const EventWindow w = windows[window];
   const uint pixels = pc.width * pc.height;
-  const uint positive_plane = window * 2u * pixels;
+  const uint total_groups = pc.groups_per_window * pc.window_count;
+  const uint replica = (group * pc.replicas) / total_groups;  // groups * replicas << 2^32
+  const uint positive_plane = ((replica * pc.window_count + window) * 2u) * pixels;
 
   const uint base = w.begin + chunk * ACCUMULATE_EVENTS_PER_GROUP;
   for (uint i = 0; i < ACCUMULATE_EVENTS_PER_THREAD; ++i) {

@@ -6,8 +6,14 @@
 //
 // Events are packed into one uint each: x in bits 0-15, y in bits 16-30, polarity in bit 31
 // (1 = brightness increase). Windows are event-index ranges [begin, end) into that stream.
-// Count planes: counts[(window * 2 + 0) * pixels + p] positive, [(window * 2 + 1) * pixels + p]
-// negative. Maps: maps[window * pixels + p], row-major.
+// Count planes: counts[((replica * windows + window) * 2 + polarity) * pixels + p], polarity 0
+// positive, 1 negative; finalize folds every replica into replica 0, which is the reported count.
+// Maps: maps[window * pixels + p], row-major.
+//
+// Replicas exist for CPU devices: lavapipe hands each thread a contiguous slice of the grid, and
+// two cores incrementing the same map bounce its cache lines between them (36 M events/s on one
+// map against 137 M with one replica per slice, 2 cores, 10 M events). A workgroup counts into
+// the replica of its grid slice. GPUs resolve atomics in L2 and use one replica.
 
 #include "common/shared.h"
 
@@ -42,18 +48,20 @@ struct AccumulatePush {
   uint height;
   uint window_count;
   uint groups_per_window;  // ceil(longest window / ACCUMULATE_EVENTS_PER_GROUP)
+  uint replicas;           // count-plane copies, >= 1
 };
 
 struct FinalizePush {
   uint pixels;  // width * height
   uint window_count;
+  uint replicas;
   float contrast_positive;
   float contrast_negative;
 };
 SHARED_END
 SHARED_CHECK_SIZE(EventWindow, 8);
-SHARED_CHECK_SIZE(AccumulatePush, 16);
-SHARED_CHECK_SIZE(FinalizePush, 16);
-SHARED_CHECK_OFFSET(FinalizePush, contrast_positive, 8);
+SHARED_CHECK_SIZE(AccumulatePush, 20);
+SHARED_CHECK_SIZE(FinalizePush, 20);
+SHARED_CHECK_OFFSET(FinalizePush, contrast_positive, 12);
 
 #endif

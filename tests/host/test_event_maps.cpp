@@ -39,7 +39,10 @@ Reference reference(const host::EventStream& s, const std::vector<host::IndexWin
   return r;
 }
 
-TEST_F(GpuTest, AccumulationMatchesCpuReferenceOverBatchedWindows) {
+class AccumulationTest : public GpuTest, public ::testing::WithParamInterface<uint32_t> {};
+
+// Parameter: count-plane replicas (1 = the GPU layout; more = the CPU-device layout).
+TEST_P(AccumulationTest, MatchesCpuReferenceOverBatchedWindows) {
   const host::SensorSize sensor{173, 61};  // odd sizes: no accidental alignment
   const host::EventStream events = random_stream(sensor, 300000, 3);
   const std::vector<host::IndexWindow> windows = {
@@ -47,7 +50,8 @@ TEST_F(GpuTest, AccumulationMatchesCpuReferenceOverBatchedWindows) {
   const host::Contrast contrast{0.2f, 0.15f};
 
   host::DeviceEvents device_events(context(), events);
-  host::EventMapBuffers buffers(context(), sensor, static_cast<uint32_t>(windows.size()));
+  host::EventMapBuffers buffers(context(), sensor, static_cast<uint32_t>(windows.size()), GetParam());
+  ASSERT_EQ(buffers.replicas, GetParam());
   fill_garbage(context(), buffers.counts);
   fill_garbage(context(), buffers.maps);
   host::EventMapAccumulator accumulator(pipelines());
@@ -68,6 +72,21 @@ TEST_F(GpuTest, AccumulationMatchesCpuReferenceOverBatchedWindows) {
       ADD_FAILURE() << "pixel " << i << ": GPU " << maps[i] << " vs CPU " << expected.maps[i];
   }
   EXPECT_EQ(bad, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Replicas, AccumulationTest, ::testing::Values(1u, 2u, 3u, 8u));
+
+TEST(CountReplicas, OnePerCpuThreadOnCpusOneOnGpus) {
+  engine::DeviceInfo gpu;
+  gpu.type = VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU;
+  gpu.max_storage_buffer_range = 1u << 30;
+  EXPECT_EQ(host::default_count_replicas(gpu, {640, 480}, 4), 1u);
+  engine::DeviceInfo cpu = gpu;
+  cpu.type = VK_PHYSICAL_DEVICE_TYPE_CPU;
+  EXPECT_GE(host::default_count_replicas(cpu, {640, 480}, 4), 1u);
+  EXPECT_LE(host::default_count_replicas(cpu, {640, 480}, 4), 8u);
+  cpu.max_storage_buffer_range = 2 * 640 * 480 * 4 * 4;  // room for exactly one replica of 4 windows
+  EXPECT_EQ(host::default_count_replicas(cpu, {640, 480}, 4), 1u);
 }
 
 TEST_F(GpuTest, AccumulationIgnoresEventsOutsideTheSensor) {
