@@ -18,6 +18,12 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+# Debian's serial HDF5 (libhdf5-dev), for the TUM-VIE / DSEC event files. FindHDF5 test-compiles
+# a C program against it, so C must be enabled for the search (the project itself is C++).
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 # Debian's OpenImageIO config names /usr/include/opencv4 even when OpenCV is not installed, which
 # makes CMake reject the imported target; drop include paths that do not exist.

@@ -4,4 +4,9 @@ add_library(e2egs_host STATIC ${host_sources})
 target_include_directories(e2egs_host PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(e2egs_host
   PUBLIC e2egs_engine Eigen3::Eigen
-  PRIVATE OpenImageIO::OpenImageIO e2egs_warnings)
+  PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json HDF5::HDF5 tomlplusplus::tomlplusplus
+          e2egs_warnings)
+# Where Debian's hdf5-filter-plugin-blosc-serial puts the Blosc plugin, searched without
+# HDF5_PLUGIN_PATH (host/events/h5_support.cpp).
+target_compile_definitions(e2egs_host PRIVATE
+  E2EGS_HDF5_PLUGIN_DIR="/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/hdf5/serial/plugins")

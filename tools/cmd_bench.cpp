@@ -137,6 +137,8 @@ void register_bench(CLI::App& app) {
       ->check(CLI::Range(1, 64));
   add_device_options(*a, accumulate->device);
   a->callback([accumulate] { bench_accumulate(*accumulate); });
+
+  register_bench_readers(*bench);
 }
 
 }  // namespace e2egs::tools

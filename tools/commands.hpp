@@ -18,5 +18,7 @@ void add_device_options(CLI::App& command, DeviceOptions& options);
 void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);
 void register_bench(CLI::App& app);
+void register_bench_readers(CLI::App& bench);
+void register_simulate(CLI::App& app);
 
 }  // namespace e2egs::tools

@@ -14,6 +14,12 @@ struct SensorSize {
   bool operator==(const SensorSize&) const = default;
 };
 
+// A time window [t0, t1) in seconds.
+struct TimeWindow {
+  double t0 = 0;
+  double t1 = 0;
+};
+
 struct EventStream {
   SensorSize sensor;
   std::vector<double> t;    // seconds, non-decreasing

@@ -15,6 +15,11 @@ namespace e2egs::host {
 void check_writable(const std::filesystem::path& target) {
   std::error_code ec;
   if (std::filesystem::is_directory(target, ec)) throw_in_file(target, "is a directory, not an output file");
+  check_parent_writable(target);
+}
+
+void check_parent_writable(const std::filesystem::path& target) {
+  std::error_code ec;
   std::filesystem::path folder = target.parent_path();
   if (folder.empty()) folder = ".";
   if (!std::filesystem::is_directory(folder, ec))

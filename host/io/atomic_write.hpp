@@ -10,6 +10,8 @@ namespace e2egs::host {
 // Throws InputError when `target`'s folder is missing or not writable, or `target` is a folder.
 // Lets commands refuse before spending time on work they cannot save.
 void check_writable(const std::filesystem::path& target);
+// The same for a target that may be a folder: only its parent folder must exist and be writable.
+void check_parent_writable(const std::filesystem::path& target);
 
 // Calls writer(temporary) and renames the temporary to `target`. The temporary keeps the target's
 // extension, so format-by-extension writers (OpenImageIO) choose the same format.

@@ -1,0 +1,149 @@
+#include "host/geometry/se3.hpp"
+
+#include <Eigen/SVD>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace e2egs::host {
+namespace {
+
+// Below this angle the closed forms lose digits to cancellation (worst: (theta - sin) / theta^3,
+// about 1e-11 relative at 1e-2); the series, carried to theta^6, are exact to rounding there.
+constexpr double kSeriesAngle = 1e-2;
+
+// Coefficients of the SO(3) series, as functions of theta^2 (t2) and theta.
+double sin_over_theta(double t2, double theta) {  // A = sin(theta) / theta
+  if (theta < kSeriesAngle) return 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0));
+  return std::sin(theta) / theta;
+}
+
+double one_minus_cos_over_theta2(double t2, double theta) {  // B = (1 - cos(theta)) / theta^2
+  if (theta < kSeriesAngle) return 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0));
+  const double s = std::sin(0.5 * theta);  // 1 - cos = 2 sin^2(theta/2), no cancellation
+  return 2.0 * s * s / t2;
+}
+
+double theta_minus_sin_over_theta3(double t2, double theta) {  // C = (theta - sin(theta)) / theta^3
+  if (theta < kSeriesAngle) return 1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0));
+  return (theta - std::sin(theta)) / (t2 * theta);
+}
+
+// D in V^-1 = I - K/2 + D K^2: D = (1 - (theta/2) cot(theta/2)) / theta^2. Written with the half
+// angle, so it stays finite at theta = pi (where cot(pi/2) = 0) instead of dividing by sin(theta).
+double left_jacobian_inverse_d(double t2, double theta) {
+  if (theta < kSeriesAngle) return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0;
+  const double half = 0.5 * theta;
+  return (1.0 - half * std::cos(half) / std::sin(half)) / t2;
+}
+
+}  // namespace
+
+Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d W;
+  W << 0.0, -w.z(), w.y(),  //
+      w.z(), 0.0, -w.x(),   //
+      -w.y(), w.x(), 0.0;
+  return W;
+}
+
+Eigen::Vector3d vee(const Eigen::Matrix3d& W) { return {W(2, 1), W(0, 2), W(1, 0)}; }
+
+Eigen::Matrix4d se3_hat(const Vector6d& xi) {
+  Eigen::Matrix4d X = Eigen::Matrix4d::Zero();
+  X.topLeftCorner<3, 3>() = hat(xi.tail<3>());
+  X.topRightCorner<3, 1>() = xi.head<3>();
+  return X;
+}
+
+Vector6d se3_vee(const Eigen::Matrix4d& X) {
+  Vector6d xi;
+  xi << X.topRightCorner<3, 1>(), vee(X.topLeftCorner<3, 3>());
+  return xi;
+}
+
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& theta) {
+  const double t2 = theta.squaredNorm();
+  const double angle = std::sqrt(t2);
+  const Eigen::Matrix3d K = hat(theta);
+  return Eigen::Matrix3d::Identity() + sin_over_theta(t2, angle) * K + one_minus_cos_over_theta2(t2, angle) * K * K;
+}
+
+Eigen::Vector3d so3_log(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // the short way round: angle in [0, pi]
+  const double n = q.vec().norm();
+  const double w = q.w();
+  // angle = 2 atan2(n, w); the rotation vector is (angle / n) * q.vec().
+  double scale;
+  if (n < 1e-8) {
+    scale = 2.0 / w * (1.0 - n * n / (3.0 * w * w));  // series of 2 atan(n/w) / n; w ~ 1 here
+  } else {
+    scale = 2.0 * std::atan2(n, w) / n;
+  }
+  return scale * q.vec();
+}
+
+Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& theta) {
+  const double t2 = theta.squaredNorm();
+  const double angle = std::sqrt(t2);
+  const Eigen::Matrix3d K = hat(theta);
+  return Eigen::Matrix3d::Identity() + one_minus_cos_over_theta2(t2, angle) * K +
+         theta_minus_sin_over_theta3(t2, angle) * K * K;
+}
+
+Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& theta) {
+  const double t2 = theta.squaredNorm();
+  const double angle = std::sqrt(t2);
+  const Eigen::Matrix3d K = hat(theta);
+  return Eigen::Matrix3d::Identity() - 0.5 * K + left_jacobian_inverse_d(t2, angle) * K * K;
+}
+
+Eigen::Isometry3d se3_exp(const Vector6d& xi) {
+  const Eigen::Vector3d theta = xi.tail<3>();
+  return make_pose(so3_exp(theta), so3_left_jacobian(theta) * xi.head<3>());
+}
+
+Vector6d se3_log(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d theta = so3_log(T.linear());
+  Vector6d xi;
+  xi << so3_left_jacobian_inverse(theta) * T.translation(), theta;
+  return xi;
+}
+
+Eigen::Isometry3d perturb(const Vector6d& delta, const Eigen::Isometry3d& T) { return se3_exp(delta) * T; }
+
+Eigen::Isometry3d interpolate(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1, double tau) {
+  if (tau == 0.0) return T0;  // exact endpoints, no round trip through Log/Exp
+  if (tau == 1.0) return T1;
+  return T0 * se3_exp(tau * se3_log(T0.inverse(Eigen::Isometry) * T1));
+}
+
+Eigen::Quaterniond quaternion_from_rotation(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  return q;
+}
+
+Eigen::Matrix3d rotation_from_quaternion(const Eigen::Quaterniond& q) {
+  const double n = q.norm();
+  if (!std::isfinite(n) || n == 0.0) throw std::invalid_argument("quaternion has zero or non-finite norm");
+  return Eigen::Quaterniond(q.coeffs() / n).toRotationMatrix();
+}
+
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+Eigen::Isometry3d make_pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = t;
+  return T;
+}
+
+}  // namespace e2egs::host
