@@ -2,6 +2,7 @@
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
+#include "host/events/dataset.hpp"
 #include "host/events/ecd_reader.hpp"
 #include "host/gpu/event_maps.hpp"
 #include "host/io/atomic_write.hpp"
@@ -21,6 +22,7 @@ namespace {
 
 struct AccumulateOptions {
   std::filesystem::path events;
+  std::string format;  // empty: detect
   double t0 = 0, t1 = 0;
   std::filesystem::path out;
   float contrast = 0.2f;
@@ -38,27 +40,25 @@ void run_accumulate(const AccumulateOptions& o) {
     throw InputError(fmt::format("{}: no image format for extension '{}' (use .png or .exr)", o.out.string(),
                                  o.out.extension().string()));
 
-  std::filesystem::path events_txt = o.events;
-  if (std::filesystem::is_directory(events_txt)) events_txt /= "events.txt";
+  const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.events) : host::parse_event_format(o.format);
+  const std::filesystem::path file = host::event_file(o.events, format);
   std::optional<host::SensorSize> sensor;
   if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
-  else sensor = host::ecd_sensor_size(events_txt.parent_path());
+  else sensor = host::ecd_sensor_size(file.parent_path().empty() ? "." : file.parent_path());
   if (!sensor)
     throw InputError(fmt::format("{}: sensor size unknown: pass --width and --height (no frame listed in an "
                                  "images.txt beside it)",
-                                 events_txt.string()));
+                                 file.string()));
 
   const auto start = std::chrono::steady_clock::now();
-  host::EventStream events = host::read_ecd_events(events_txt, sensor);
+  // Only the window is read (TUM-VIE files are sliced through /ms_to_idx).
+  host::EventStream events = host::read_events(o.events, format, sensor, host::TimeWindow{o.t0, o.t1});
   const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const auto [first, last] = events.index_range(o.t0, o.t1);
-  if (first == last) {
-    if (events.empty()) throw InputError(fmt::format("{}: holds no events", events_txt.string()));
-    throw InputError(fmt::format("no events in [{}, {}) s; {} spans [{}, {}] s", o.t0, o.t1, events_txt.string(),
-                                 events.t.front(), events.t.back()));
-  }
-  fmt::print("read {} events from {} in {:.2f} s ({:.1f} M events/s)\n", events.size(), events_txt.string(), read_s,
-             static_cast<double>(events.size()) / read_s * 1e-6);
+  const size_t first = 0, last = events.size();
+  if (events.empty())
+    throw InputError(fmt::format("no events in [{}, {}) s in {}", o.t0, o.t1, file.string()));
+  fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.t0, o.t1, file.string(),
+             host::event_format_name(format), read_s);
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
@@ -82,9 +82,12 @@ void register_accumulate(CLI::App& app) {
       "Accumulate the events of [t0, t1) into an event map E = C * sum(polarity) per pixel.\n"
       "PNG output: diverging colour map (red positive, blue negative) normalised to the 99th\n"
       "percentile of |E|. EXR output: the raw float values of E, one channel.");
-  command->add_option("--events", options->events, "ECD events.txt (t x y p per line) or its folder")
+  command->add_option("--events", options->events,
+                      "Event data: an ECD events.txt or folder, a TUM-VIE *events*.h5 or folder, or a Replica "
+                      "gray_events_data.npy or folder")
       ->required()
       ->check(CLI::ExistingPath);
+  command->add_option("--format", options->format, "ecd, tum-vie or replica (default: detected from the path)");
   command->add_option("--t0", options->t0, "Window start, seconds (inclusive)")->required();
   command->add_option("--t1", options->t1, "Window end, seconds (exclusive)")->required();
   command->add_option("--out", options->out, "Output image: .png or .exr")->required();

@@ -139,6 +139,7 @@ void register_bench(CLI::App& app) {
   a->callback([accumulate] { bench_accumulate(*accumulate); });
 
   register_bench_readers(*bench);
+  register_bench_simulate(*bench);
 }
 
 }  // namespace e2egs::tools

@@ -19,6 +19,7 @@ void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_bench_readers(CLI::App& bench);
+void register_bench_simulate(CLI::App& bench);
 void register_simulate(CLI::App& app);
 
 }  // namespace e2egs::tools

@@ -156,10 +156,26 @@ void apply_override(toml::table& root, const std::string& key, const std::string
   std::string part, next;
   std::getline(parts, part, '.');
   while (std::getline(parts, next, '.')) {
-    toml::node* child = table->get(part);
-    if (!child) child = &table->insert_or_assign(part, toml::table{}).first->second;
-    if (!child->is_table()) throw InputError(fmt::format("--set {}: '{}' is not a table", key, part));
-    table = child->as_table();
+    // "name[i]" steps into element i of an array of tables.
+    const size_t bracket = part.find('[');
+    if (bracket != std::string::npos && part.back() == ']') {
+      const std::string name = part.substr(0, bracket);
+      size_t index = 0;
+      try {
+        index = std::stoul(part.substr(bracket + 1, part.size() - bracket - 2));
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("--set {}: bad index in '{}'", key, part));
+      }
+      toml::array* array = table->get(name) ? table->get(name)->as_array() : nullptr;
+      if (!array || index >= array->size() || !(*array)[index].is_table())
+        throw InputError(fmt::format("--set {}: the scene has no table {}", key, part));
+      table = (*array)[index].as_table();
+    } else {
+      toml::node* child = table->get(part);
+      if (!child) child = &table->insert_or_assign(part, toml::table{}).first->second;
+      if (!child->is_table()) throw InputError(fmt::format("--set {}: '{}' is not a table", key, part));
+      table = child->as_table();
+    }
     part = next;
   }
   if (part.empty()) throw InputError(fmt::format("--set '{}': empty key", key));
@@ -192,8 +208,8 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
     s.height = r.count("height", s.height, 8, 4096);
     s.fx = r.positive("fx", s.fx);
     s.fy = r.positive("fy", s.fy);
-    s.cx = r.number("cx", s.width / 2.0);
-    s.cy = r.number("cy", s.height / 2.0);
+    s.cx = r.number("cx", (s.width - 1) / 2.0);  // OpenCV: integer coordinates are pixel centres
+    s.cy = r.number("cy", (s.height - 1) / 2.0);
     r.reject_unknown_keys();
   }
   if (const toml::table* t = top.subtable("sensor")) {
@@ -245,6 +261,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
   if (s.keyframes.front().t > 0 || s.keyframes.back().t < s.duration)
     top.fail(nullptr, "keyframes", fmt::format("must span [0, duration = {}] s", s.duration));
   if (s.objects.empty()) top.fail(nullptr, "objects", "needs at least one object");
+  if (s.objects.size() > 64) top.fail(nullptr, "objects", fmt::format("holds {} objects; at most 64", s.objects.size()));
   return s;
 }
 

@@ -63,7 +63,7 @@ struct Scene {
   double duration = 1.0;
   uint32_t seed = 1;
   uint32_t width = 160, height = 120;
-  double fx = 140, fy = 140, cx = 80, cy = 60;
+  double fx = 140, fy = 140, cx = 79.5, cy = 59.5;  // OpenCV: integer coordinates are pixel centres
   SensorModel sensor;
   RenderSettings render;
   double frame_rate = 20;         // ground-truth frames per second
@@ -73,7 +73,8 @@ struct Scene {
 };
 
 // Throws InputError naming the file, line and key for syntax errors, unknown keys, wrong types
-// and out-of-range values. `overrides` are "key.path=value" pairs (TOML values) applied on top.
+// and out-of-range values. `overrides` are "key.path=value" pairs (TOML values) applied on top;
+// path segments may index arrays of tables, e.g. "objects[0].texture".
 Scene load_scene(const std::filesystem::path& path,
                  const std::vector<std::pair<std::string, std::string>>& overrides = {});
 Scene parse_scene(std::string_view toml_text, const std::string& source_name,

@@ -29,7 +29,8 @@ shared::SimPrimitive to_gpu(const SceneObject& o) {
   p.kind = primitive_kind(o.kind);
   p.texture = static_cast<uint32_t>(o.texture);  // TextureKind follows the SIM_TEXTURE_* order
   p.seed = o.seed;
-  p.yaw = static_cast<float>(o.yaw_degrees * kDegrees);
+  p.yaw_cos = static_cast<float>(std::cos(o.yaw_degrees * kDegrees));
+  p.yaw_sin = static_cast<float>(std::sin(o.yaw_degrees * kDegrees));
   p.center_x = static_cast<float>(o.center.x());
   p.center_y = static_cast<float>(o.center.y());
   p.center_z = static_cast<float>(o.center.z());
@@ -40,7 +41,8 @@ shared::SimPrimitive to_gpu(const SceneObject& o) {
   p.texture_scale = static_cast<float>(o.texture_scale);
   p.albedo = static_cast<float>(o.albedo);
   p.contrast = static_cast<float>(o.contrast);
-  p.texture_angle = static_cast<float>(o.texture_angle_degrees * kDegrees);
+  p.texture_cos = static_cast<float>(std::cos(o.texture_angle_degrees * kDegrees));
+  p.texture_sin = static_cast<float>(std::sin(o.texture_angle_degrees * kDegrees));
   return p;
 }
 static_assert(static_cast<uint32_t>(TextureKind::Glyphs) == SIM_TEXTURE_GLYPHS);
@@ -61,8 +63,14 @@ Simulator::Simulator(const engine::Context& context, engine::PipelineCache& cach
       pixels_(scene.width * scene.height),
       capacity_(std::max<uint32_t>(1u << 20, pixels_ * 4 * kMarginEventsPerPixel)),
       reduce_scratch_(context) {
+  // Grouped by kind, in scene order within a kind (see RenderPush).
   std::vector<shared::SimPrimitive> primitives;
-  for (const SceneObject& o : scene.objects) primitives.push_back(to_gpu(o));
+  for (PrimitiveKind kind : {PrimitiveKind::Room, PrimitiveKind::Box, PrimitiveKind::Sphere})
+    for (const SceneObject& o : scene.objects)
+      if (o.kind == kind) {
+        primitives.push_back(to_gpu(o));
+        ++kind_counts_[static_cast<size_t>(kind)];
+      }
   primitives_ = engine::device_buffer<shared::SimPrimitive>(context, primitives.size(), "sim primitives");
   engine::upload(context, primitives_, primitives);
   intensity_ = engine::device_buffer<float>(context, pixels_, "sim intensity");
@@ -100,7 +108,9 @@ shared::RenderPush Simulator::render_push(double t) const {
   push.width = scene_.width;
   push.height = scene_.height;
   push.supersample = scene_.render.supersample;
-  push.primitive_count = static_cast<uint32_t>(scene_.objects.size());
+  push.room_count = kind_counts_[static_cast<size_t>(PrimitiveKind::Room)];
+  push.box_count = kind_counts_[static_cast<size_t>(PrimitiveKind::Box)];
+  push.sphere_count = kind_counts_[static_cast<size_t>(PrimitiveKind::Sphere)];
   push.light_x = static_cast<float>(scene_.render.light.x());
   push.light_y = static_cast<float>(scene_.render.light.y());
   push.light_z = static_cast<float>(scene_.render.light.z());
@@ -141,6 +151,10 @@ shared::EventsPush Simulator::events_push(uint32_t step, double t_previous, doub
   push.capacity = capacity_;
   push.initialize = initialize ? 1u : 0u;
   return push;
+}
+
+void Simulator::record_render(engine::CommandBatch& batch, double t) const {
+  kernels_.render(batch, primitives_, render_push(t), intensity_, depth_);
 }
 
 Frame Simulator::render(double t) {

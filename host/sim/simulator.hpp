@@ -13,6 +13,7 @@
 #include "host/sim/camera_path.hpp"
 #include "host/sim/scene.hpp"
 
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -34,6 +35,8 @@ class Simulator {
   Simulator(const engine::Context& context, engine::PipelineCache& cache, const Scene& scene);
 
   Frame render(double t);
+  // Records the render of time t into the simulator's own intensity/depth buffers (benchmarks).
+  void record_render(engine::CommandBatch& batch, double t) const;
   Eigen::Isometry3d pose_at(double t) const { return path_.pose_at(t); }
   const Scene& scene() const { return scene_; }
 
@@ -57,6 +60,7 @@ class Simulator {
   CameraPath path_;
   SimKernels kernels_;
   engine::Reduce reduce_;
+  std::array<uint32_t, 3> kind_counts_{};  // rooms, boxes, spheres
   uint32_t pixels_;
   uint32_t capacity_;
   std::vector<float> contrast_positive_, contrast_negative_;

@@ -15,6 +15,9 @@ layout(push_constant) uniform Push { RenderPush pc; };
 
 const float kNoHit = 1e30;
 
+// Every ray tests every primitive: read them from shared memory, not the storage buffer.
+shared SimPrimitive s_primitives[SIM_MAX_PRIMITIVES];
+
 struct Hit {
   float t;
   vec3 normal;  // unit, facing the ray
@@ -30,10 +33,8 @@ vec2 face_uv(vec3 local, uint axis) {
   return axis == 0u ? local.zy : (axis == 1u ? local.xz : local.xy);
 }
 
-vec3 rotate_y(vec3 v, float angle) {
-  const float c = cos(angle), s = sin(angle);
-  return vec3(c * v.x + s * v.z, v.y, -s * v.x + c * v.z);
-}
+// Rotation about y by the angle with cosine c and sine s.
+vec3 rotate_y(vec3 v, float c, float s) { return vec3(c * v.x + s * v.z, v.y, -s * v.x + c * v.z); }
 
 void intersect_room(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit) {
   const vec3 local = o - centre_of(p);
@@ -52,8 +53,8 @@ void intersect_room(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit) {
 }
 
 void intersect_box(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit) {
-  const vec3 local_o = rotate_y(o - centre_of(p), -p.yaw);
-  const vec3 local_d = rotate_y(d, -p.yaw);
+  const vec3 local_o = rotate_y(o - centre_of(p), p.yaw_cos, -p.yaw_sin);
+  const vec3 local_d = rotate_y(d, p.yaw_cos, -p.yaw_sin);
   const vec3 h = half_of(p);
   const vec3 inv = 1.0 / local_d;
   const vec3 t0 = (-h - local_o) * inv, t1 = (h - local_o) * inv;
@@ -67,7 +68,7 @@ void intersect_box(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit) {
   const vec3 point = local_o + t * local_d;
   vec3 n = vec3(0.0);
   n[axis] = -sign(local_d[axis]);
-  hit = Hit(t, rotate_y(n, p.yaw), face_uv(point, axis), index);
+  hit = Hit(t, rotate_y(n, p.yaw_cos, p.yaw_sin), face_uv(point, axis), index);
 }
 
 void intersect_sphere(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit) {
@@ -85,17 +86,14 @@ void intersect_sphere(SimPrimitive p, vec3 o, vec3 d, uint index, inout Hit hit)
 
 float shade(vec3 o, vec3 d, out float t_hit) {
   Hit hit = Hit(kNoHit, vec3(0.0), vec2(0.0), 0u);
-  for (uint i = 0; i < pc.primitive_count; ++i) {
-    const SimPrimitive p = primitives[i];
-    if (p.kind == SIM_PRIMITIVE_ROOM) intersect_room(p, o, d, i, hit);
-    else if (p.kind == SIM_PRIMITIVE_BOX) intersect_box(p, o, d, i, hit);
-    else intersect_sphere(p, o, d, i, hit);
-  }
+  uint i = 0;
+  for (uint end = pc.room_count; i < end; ++i) intersect_room(s_primitives[i], o, d, i, hit);
+  for (uint end = i + pc.box_count; i < end; ++i) intersect_box(s_primitives[i], o, d, i, hit);
+  for (uint end = i + pc.sphere_count; i < end; ++i) intersect_sphere(s_primitives[i], o, d, i, hit);
   t_hit = hit.t;
   if (hit.t >= kNoHit) return 0.0;
-  const SimPrimitive p = primitives[hit.primitive];
-  const float c = cos(p.texture_angle), s = sin(p.texture_angle);
-  const vec2 uv = mat2(c, s, -s, c) * hit.uv / max(p.texture_scale, 1e-6);
+  const SimPrimitive p = s_primitives[hit.primitive];
+  const vec2 uv = mat2(p.texture_cos, p.texture_sin, -p.texture_sin, p.texture_cos) * hit.uv / p.texture_scale;
   const float albedo = p.albedo * (1.0 + p.contrast * texture_pattern(p.texture, uv, p.seed));
   const vec3 light = vec3(pc.light_x, pc.light_y, pc.light_z);
   const float lighting = pc.ambient + (1.0 - pc.ambient) * abs(dot(hit.normal, light));
@@ -103,6 +101,9 @@ float shade(vec3 o, vec3 d, out float t_hit) {
 }
 
 void main() {
+  const uint count = min(pc.room_count + pc.box_count + pc.sphere_count, SIM_MAX_PRIMITIVES);
+  for (uint i = gl_LocalInvocationIndex; i < count; i += SIM_TILE * SIM_TILE) s_primitives[i] = primitives[i];
+  barrier();
   const uvec2 pixel = gl_GlobalInvocationID.xy;
   if (pixel.x >= pc.width || pixel.y >= pc.height) return;
   const mat3 rotation = transpose(mat3(pc.rotation[0], pc.rotation[1], pc.rotation[2], pc.rotation[3],
@@ -114,14 +115,15 @@ void main() {
   float t_centre = kNoHit;
   for (uint sy = 0; sy < s; ++sy)
     for (uint sx = 0; sx < s; ++sx) {
-      const vec2 p = vec2(pixel) + (vec2(sx, sy) + 0.5) / float(s);  // pixel centres at +0.5
+      // OpenCV pixel coordinates, as calibrations use them: integer coordinates are pixel centres.
+      const vec2 p = vec2(pixel) + (vec2(sx, sy) + 0.5) / float(s) - 0.5;
       const vec3 ray_camera = vec3((p.x - pc.cx) / pc.fx, (p.y - pc.cy) / pc.fy, 1.0);
       float t;
       sum += shade(origin, rotation * ray_camera, t);
       if (sx == s / 2u && sy == s / 2u) t_centre = t;  // the centre ray when s is odd
     }
   if (s % 2u == 0u) {
-    const vec2 centre = vec2(pixel) + 0.5;
+    const vec2 centre = vec2(pixel);
     shade(origin, rotation * vec3((centre.x - pc.cx) / pc.fx, (centre.y - pc.cy) / pc.fy, 1.0), t_centre);
   }
   const uint index = pixel.y * pc.width + pixel.x;

@@ -19,7 +19,7 @@ void main() {
     motion[index] = 0.0;
     return;
   }
-  const vec2 p = vec2(pixel) + 0.5;
+  const vec2 p = vec2(pixel);  // OpenCV convention: integer coordinates are pixel centres
   const vec3 point = z * vec3((p.x - pc.cx) / pc.fx, (p.y - pc.cy) / pc.fy, 1.0);
   const mat3 rotation = transpose(mat3(pc.rotation[0], pc.rotation[1], pc.rotation[2], pc.rotation[3],
                                        pc.rotation[4], pc.rotation[5], pc.rotation[6], pc.rotation[7],

@@ -16,6 +16,7 @@
 #define SIM_WORKGROUP_SIZE 64  // render: 8x8 pixel tiles
 #define SIM_TILE 8
 #define SIM_PIXEL_WORKGROUP_SIZE 256
+#define SIM_MAX_PRIMITIVES 64  // staged in shared memory by every render workgroup
 
 // Primitive kinds.
 #define SIM_PRIMITIVE_ROOM 0u    // seen from inside: an axis-aligned box around the camera
@@ -53,19 +54,22 @@
 #define SIM_EVENT_POSITIVE 1u
 
 SHARED_BEGIN
+// Angles arrive as cosine and sine: transcendental functions cost tens of instructions on CPU
+// devices, and every ray would otherwise recompute them for every box.
 struct SimPrimitive {
   uint kind;
   uint texture;
   uint seed;
-  float yaw;  // radians, boxes only
-  float center_x, center_y, center_z;
   float radius;  // spheres
-  float half_x, half_y, half_z;  // boxes and rooms
+  float center_x, center_y, center_z;
   float texture_scale;
+  float half_x, half_y, half_z;  // boxes and rooms
   float albedo;
   float contrast;
-  float texture_angle;
-  float reserved;
+  float yaw_cos, yaw_sin;  // boxes: rotation about the world y axis
+  float texture_cos;
+  float texture_sin;  // rotation of the texture coordinates
+  float reserved[3];
 };
 
 struct RenderPush {
@@ -74,7 +78,11 @@ struct RenderPush {
   float fx, fy, cx, cy;
   uint width, height;
   uint supersample;  // s x s rays per pixel
-  uint primitive_count;
+  // Primitives are grouped by kind (rooms, then boxes, then spheres), so that each ray runs
+  // three uniform loops instead of branching on the kind of every primitive.
+  uint room_count;
+  uint box_count;
+  uint sphere_count;
   float light_x, light_y, light_z;  // unit direction towards the light
   float ambient;                    // shade = ambient + (1 - ambient) |n . light|
 };
@@ -117,10 +125,10 @@ struct EventsPush {
   uint initialize;   // 1: take this sample as the start (reference = L), emit nothing
 };
 SHARED_END
-SHARED_CHECK_SIZE(SimPrimitive, 64);
-SHARED_CHECK_SIZE(RenderPush, 96);
+SHARED_CHECK_SIZE(SimPrimitive, 80);
+SHARED_CHECK_SIZE(RenderPush, 104);
 SHARED_CHECK_OFFSET(RenderPush, fx, 48);
-SHARED_CHECK_OFFSET(RenderPush, light_x, 80);
+SHARED_CHECK_OFFSET(RenderPush, light_x, 88);
 SHARED_CHECK_SIZE(FlowPush, 72);
 SHARED_CHECK_OFFSET(FlowPush, fx, 48);
 SHARED_CHECK_SIZE(SimPixelState, 16);
