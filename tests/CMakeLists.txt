@@ -5,7 +5,8 @@ include(GoogleTest)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(e2egs_tests ${test_sources})
 target_include_directories(e2egs_tests PRIVATE "${PROJECT_SOURCE_DIR}")
-target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>")
+target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>"
+                                           E2EGS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO HDF5::HDF5 GTest::gtest GTest::gtest_main e2egs_warnings)
 add_dependencies(e2egs_tests e2egs)
 

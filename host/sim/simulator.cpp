@@ -61,9 +61,13 @@ Simulator::Simulator(const engine::Context& context, engine::PipelineCache& cach
       kernels_(cache),
       reduce_(cache),
       pixels_(scene.width * scene.height),
-      capacity_(std::max<uint32_t>(1u << 20, pixels_ * 4 * kMarginEventsPerPixel)),
+      capacity_(static_cast<uint32_t>(std::min<uint64_t>(std::max<uint64_t>(1u << 20, uint64_t{pixels_} * 4 * kMarginEventsPerPixel),
+                                                          context.info().max_storage_buffer_range / sizeof(shared::SimEvent)))),
       reduce_scratch_(context) {
   // Grouped by kind, in scene order within a kind (see RenderPush).
+  if (capacity_ < 2 * kMarginEventsPerPixel * pixels_)
+    throw engine::EngineError(fmt::format("simulator: {}x{} pixels need more event buffer than the device allows",
+                                          scene.width, scene.height));
   std::vector<shared::SimPrimitive> primitives;
   for (PrimitiveKind kind : {PrimitiveKind::Room, PrimitiveKind::Box, PrimitiveKind::Sphere})
     for (const SceneObject& o : scene.objects)

@@ -155,3 +155,56 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
 
 }  // namespace
 }  // namespace e2egs::testing
+
+namespace e2egs::testing {
+namespace {
+
+const std::string kTinyScene = std::string(E2EGS_SOURCE_DIR) + "/assets/scenes/tiny_room.toml";
+
+TEST(CliSimulate, WritesBothFormatsAndAccumulateReadsThem) {
+  TempDir dir;
+  for (const std::string format : {"ecd", "h5"}) {
+    const auto out = dir / format;
+    const CliRun r = run("simulate --quiet --validation --scene " + kTinyScene + " --out " + out.string() +
+                         " --format " + format + " --set duration=0.12 --set render.supersample=1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_FALSE(contains(r.output, "vulkan ")) << r.output;
+    for (const char* name : {"calib.txt", "groundtruth.txt", "images.txt", "depth.txt", "scene.toml", "simulate.txt",
+                             "frames/frame_000000.png", "depth/depth_000000.exr"})
+      EXPECT_TRUE(std::filesystem::exists(out / name)) << format << ": " << name;
+    EXPECT_TRUE(std::filesystem::exists(out / (format == "ecd" ? "events.txt" : "tiny_room-events_left.h5")));
+    const CliRun a = run("accumulate --events " + out.string() + " --t0 0.02 --t1 0.1 --out " +
+                         (dir / (format + ".exr")).string());
+    EXPECT_EQ(a.exit_code, 0) << a.output;
+    EXPECT_TRUE(contains(a.output, format == "ecd" ? "(ecd)" : "(tum-vie)")) << a.output;
+  }
+  // Both formats hold the same events; HDF5 stores whole microseconds, so only events within
+  // 0.5 us of a window end may fall on the other side.
+  const auto ecd = host::read_image(dir / "ecd.exr").pixels, h5 = host::read_image(dir / "h5.exr").pixels;
+  ASSERT_EQ(ecd.size(), h5.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < ecd.size(); ++i) differing += ecd[i] != h5[i];
+  EXPECT_LE(differing, ecd.size() / 200) << differing << " of " << ecd.size() << " pixels differ";
+}
+
+TEST(CliSimulate, RefusesToOverwriteAndReportsSceneErrors) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "taken");
+  CliRun r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "taken").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.output, "--force")) << r.output;
+  r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set sensor.colour=1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.output, "'sensor.colour' is not a known scene key")) << r.output;
+  r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set duration");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.output, "expected key=value")) << r.output;
+  const auto bad = dir.write("bad.toml", "duration = 1\n[camera]\nwidth = \"wide\"\n");
+  r = run("simulate --quiet --scene " + bad.string() + " --out " + (dir / "x").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.output, "bad.toml:3: 'camera.width' must be an integer")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+}
+
+}  // namespace
+}  // namespace e2egs::testing
