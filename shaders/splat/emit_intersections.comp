@@ -1,0 +1,35 @@
+#version 460
+// One (tile id, Gaussian id) pair per tile a Gaussian touches, written in depth order so that a
+// stable sort by tile id leaves every tile's list front to back.
+#extension GL_GOOGLE_include_directive : require
+
+#include "splat/splat_shared.h"
+#include "common/compute.glsl"
+
+layout(local_size_x = SPLAT_WORKGROUP_SIZE) in;
+layout(std430, binding = SPLAT_EMIT_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_DEPTH_ORDER) readonly buffer DepthOrder { uint depth_order[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_OFFSETS) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_TILE_KEYS) writeonly buffer TileKeys { uint tile_keys[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_GAUSSIAN_IDS) writeonly buffer GaussianIds { uint gaussian_ids[]; };
+layout(push_constant) uniform Push { SplatCameraPush pc; };
+
+void main() {
+  const uint j = linear_group_id() * SPLAT_WORKGROUP_SIZE + gl_LocalInvocationIndex;
+  if (j >= pc.gaussian_count) return;
+  const uint id = depth_order[j];
+  const ProjectedGaussian g = projected[id];
+  if (g.tiles_touched == 0u) return;
+  // The same rectangle as project.comp computed.
+  const vec2 mean = vec2(g.mean_x, g.mean_y);
+  const float r = float(g.radius);
+  const ivec2 tile_min = clamp(ivec2(floor((mean - r) / SPLAT_TILE)), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
+  const ivec2 tile_max = clamp(ivec2(floor((mean + r) / SPLAT_TILE)) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
+  uint slot = offsets[j];
+  for (int ty = tile_min.y; ty < tile_max.y; ++ty)
+    for (int tx = tile_min.x; tx < tile_max.x; ++tx) {
+      tile_keys[slot] = uint(ty) * pc.tiles_x + uint(tx);
+      gaussian_ids[slot] = id;
+      ++slot;
+    }
+}

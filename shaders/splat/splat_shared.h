@@ -1,0 +1,106 @@
+#ifndef E2EGS_SHADERS_SPLAT_SPLAT_SHARED_H
+#define E2EGS_SHADERS_SPLAT_SPLAT_SHARED_H
+// Forward Gaussian splatting (grayscale), in the conventions of the CPU oracle
+// (tests/reference/splat_reference.hpp): OpenCV pinhole with integer pixel centres, world-to-camera
+// pose, EWA projection with tangent clamping and 0.3 px dilation, front-to-back compositing with
+// alpha >= 1/255, alpha <= 0.99 and termination before T falls below 1e-4.
+//
+// Pipeline: project (per Gaussian: 2D mean, conic, radius, tile count, depth key) -> radix sort of
+// Gaussians by depth -> gather tile counts in depth order -> scan -> emit one (tile, Gaussian)
+// pair per touched tile, in depth order -> stable radix sort by tile id (only ceil(log2 tiles)
+// bits) -> tile ranges -> rasterise each 16x16 tile from shared-memory batches.
+
+#include "common/shared.h"
+
+#define SPLAT_TILE 16
+#define SPLAT_TILE_PIXELS (SPLAT_TILE * SPLAT_TILE)
+#define SPLAT_WORKGROUP_SIZE 256
+
+#define SPLAT_NEAR_PLANE 0.01
+#define SPLAT_TANGENT_CLAMP 1.3
+#define SPLAT_DILATION 0.3
+#define SPLAT_MAX_ALPHA 0.99
+#define SPLAT_MIN_ALPHA (1.0 / 255.0)
+#define SPLAT_MIN_TRANSMITTANCE 1e-4
+#define SPLAT_SH_C0 0.28209479177387814
+
+// project
+#define SPLAT_PROJECT_BINDING_GAUSSIANS 0
+#define SPLAT_PROJECT_BINDING_PROJECTED 1
+#define SPLAT_PROJECT_BINDING_DEPTH_KEYS 2
+#define SPLAT_PROJECT_BINDING_DEPTH_ORDER 3
+// gather_tile_counts
+#define SPLAT_GATHER_BINDING_PROJECTED 0
+#define SPLAT_GATHER_BINDING_DEPTH_ORDER 1
+#define SPLAT_GATHER_BINDING_COUNTS 2
+// emit_intersections
+#define SPLAT_EMIT_BINDING_PROJECTED 0
+#define SPLAT_EMIT_BINDING_DEPTH_ORDER 1
+#define SPLAT_EMIT_BINDING_OFFSETS 2
+#define SPLAT_EMIT_BINDING_TILE_KEYS 3
+#define SPLAT_EMIT_BINDING_GAUSSIAN_IDS 4
+// tile_ranges
+#define SPLAT_RANGES_BINDING_TILE_KEYS 0
+#define SPLAT_RANGES_BINDING_RANGES 1
+// rasterize
+#define SPLAT_RASTER_BINDING_PROJECTED 0
+#define SPLAT_RASTER_BINDING_RANGES 1
+#define SPLAT_RASTER_BINDING_GAUSSIAN_IDS 2
+#define SPLAT_RASTER_BINDING_IMAGE 3
+
+// Depth key of culled Gaussians: sorts after every visible one (positive floats order as uints).
+#define SPLAT_CULLED_DEPTH_KEY 0xFFFFFFFFu
+
+SHARED_BEGIN
+// Pre-activation parameters, as stored in a 3DGS PLY (grayscale: one DC coefficient).
+struct GaussianParams {
+  float mean_x, mean_y, mean_z;
+  float log_scale_x, log_scale_y, log_scale_z;
+  float rot_w, rot_x, rot_y, rot_z;  // unnormalised quaternion
+  float opacity_logit;
+  float f_dc;
+};
+
+struct ProjectedGaussian {
+  float mean_x, mean_y;             // pixels
+  float conic_a, conic_b, conic_c;  // inverse 2D covariance [a b; b c]
+  float depth;                      // camera z
+  float opacity;                    // sigmoid(logit)
+  float intensity;                  // max(0, 0.5 + C0 f_dc)
+  uint radius;                      // pixels; 0: culled
+  uint tiles_touched;
+  uint reserved[2];
+};
+
+struct SplatCameraPush {
+  float rotation[9];  // R_cw, row-major
+  float translation[3];
+  float fx, fy, cx, cy;
+  uint width, height;
+  uint tiles_x, tiles_y;
+  uint gaussian_count;
+  float background;
+  uint reserved[2];
+};
+
+struct TileRange {
+  uint begin;
+  uint end;
+};
+
+// Per-pixel outputs, one plane each: image[plane * pixels + pixel].
+#define SPLAT_IMAGE_INTENSITY 0
+#define SPLAT_IMAGE_ALPHA 1
+#define SPLAT_IMAGE_DEPTH 2          // sum of z alpha T (divide by alpha for the expected depth)
+#define SPLAT_IMAGE_TRANSMITTANCE 3  // final T
+#define SPLAT_IMAGE_LAST 4           // one past the last range entry used (uint bits), for backward
+#define SPLAT_IMAGE_PLANES 5
+SHARED_END
+SHARED_CHECK_SIZE(GaussianParams, 48);
+SHARED_CHECK_SIZE(ProjectedGaussian, 48);
+SHARED_CHECK_OFFSET(ProjectedGaussian, radius, 32);
+SHARED_CHECK_SIZE(SplatCameraPush, 96);
+SHARED_CHECK_OFFSET(SplatCameraPush, width, 64);
+SHARED_CHECK_SIZE(TileRange, 8);
+
+#endif
