@@ -111,6 +111,80 @@ Vector6d se3_log(const Eigen::Isometry3d& T) {
   return xi;
 }
 
+namespace {
+
+// Series of sum_j (-1)^j w_j theta^(2j) / (2j + k)!, with weight w_j = j + 1 when `weighted`.
+// Nine terms: below 0.5 rad the next term is under 1e-25 of the first.
+double factorial_series(double t2, int k, bool weighted) {
+  double factorial = 1.0;
+  for (int i = 2; i <= k; ++i) factorial *= i;
+  double sum = 0.0, power = 1.0;
+  for (int j = 0; j < 9; ++j) {
+    sum += (j % 2 == 0 ? 1.0 : -1.0) * (weighted ? j + 1.0 : 1.0) * power / factorial;
+    power *= t2;
+    factorial *= (2.0 * j + k + 1.0) * (2.0 * j + k + 2.0);
+  }
+  return sum;
+}
+
+// Barfoot's Q(rho, theta), the top-right block of the SE(3) left Jacobian:
+//   Q = rho^/2 + c1 (th^ rho^ + rho^ th^ + th^ rho^ th^) + c2 (th^ th^ rho^ + rho^ th^ th^ - 3 th^ rho^ th^)
+//       + c3 (th^ rho^ th^ th^ + th^ th^ rho^ th^),
+// c1 = (theta - sin)/theta^3, c2 = (theta^2 + 2 cos - 2)/(2 theta^4), c3 = (2 theta - 3 sin + theta cos)/(2 theta^5).
+// c3's closed form cancels to theta^5/60: at 0.5 rad it keeps ~13 digits, at 0.01 only ~6, so the
+// series takes over below 0.5.
+Eigen::Matrix3d se3_q_block(const Eigen::Vector3d& rho, const Eigen::Vector3d& theta) {
+  const double t2 = theta.squaredNorm();
+  const double angle = std::sqrt(t2);
+  double c1, c2, c3;
+  if (angle < 0.5) {
+    c1 = factorial_series(t2, 3, false);
+    c2 = factorial_series(t2, 4, false);
+    c3 = factorial_series(t2, 5, true);
+  } else {
+    const double s = std::sin(angle), c = std::cos(angle);
+    c1 = (angle - s) / (t2 * angle);
+    c2 = (t2 + 2.0 * c - 2.0) / (2.0 * t2 * t2);
+    c3 = (2.0 * angle - 3.0 * s + angle * c) / (2.0 * t2 * t2 * angle);
+  }
+  const Eigen::Matrix3d P = hat(rho), K = hat(theta);
+  const Eigen::Matrix3d KP = K * P, PK = P * K, KPK = K * P * K, KK = K * K;
+  return 0.5 * P + c1 * (KP + PK + KPK) + c2 * (KK * P + PK * K - 3.0 * KPK) + c3 * (KPK * K + K * KPK);
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 6, 6> se3_adjoint(const Eigen::Isometry3d& T) {
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  A.topLeftCorner<3, 3>() = T.linear();
+  A.topRightCorner<3, 3>() = hat(T.translation()) * T.linear();
+  A.bottomRightCorner<3, 3>() = T.linear();
+  return A;
+}
+
+Eigen::Matrix<double, 6, 6> se3_left_jacobian(const Vector6d& xi) {
+  const Eigen::Matrix3d V = so3_left_jacobian(xi.tail<3>());
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
+  J.topLeftCorner<3, 3>() = V;
+  J.topRightCorner<3, 3>() = se3_q_block(xi.head<3>(), xi.tail<3>());
+  J.bottomRightCorner<3, 3>() = V;
+  return J;
+}
+
+Eigen::Matrix<double, 6, 6> se3_left_jacobian_inverse(const Vector6d& xi) {
+  // [V Q; 0 V]^-1 = [V^-1, -V^-1 Q V^-1; 0, V^-1].
+  const Eigen::Matrix3d Vi = so3_left_jacobian_inverse(xi.tail<3>());
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
+  J.topLeftCorner<3, 3>() = Vi;
+  J.topRightCorner<3, 3>() = -Vi * se3_q_block(xi.head<3>(), xi.tail<3>()) * Vi;
+  J.bottomRightCorner<3, 3>() = Vi;
+  return J;
+}
+
+Eigen::Matrix<double, 6, 6> se3_right_jacobian(const Vector6d& xi) { return se3_left_jacobian(-xi); }
+
+Eigen::Matrix<double, 6, 6> se3_right_jacobian_inverse(const Vector6d& xi) { return se3_left_jacobian_inverse(-xi); }
+
 Eigen::Isometry3d perturb(const Vector6d& delta, const Eigen::Isometry3d& T) { return se3_exp(delta) * T; }
 
 Eigen::Isometry3d interpolate(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1, double tau) {

@@ -40,6 +40,18 @@ Vector6d se3_log(const Eigen::Isometry3d& T);
 Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& theta);
 Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& theta);
 
+// SE(3) 6x6 matrices, for the [rho; theta] ordering above.
+// Adjoint: T Exp(xi) T^-1 = Exp(Ad_T xi), Ad_T = [R, hat(t) R; 0, R].
+Eigen::Matrix<double, 6, 6> se3_adjoint(const Eigen::Isometry3d& T);
+// Left Jacobian: Exp(xi + d) = Exp(J_l(xi) d) Exp(xi) to first order; J_l = [V, Q; 0, V] with V the
+// SO(3) left Jacobian and Q Barfoot's coupling block (series below 0.5 rad, where the closed
+// form's fifth-order cancellation would cost digits). The inverse is the exact block inverse.
+Eigen::Matrix<double, 6, 6> se3_left_jacobian(const Vector6d& xi);
+Eigen::Matrix<double, 6, 6> se3_left_jacobian_inverse(const Vector6d& xi);
+// Right Jacobian: Exp(xi + d) = Exp(xi) Exp(J_r(xi) d); J_r(xi) = J_l(-xi).
+Eigen::Matrix<double, 6, 6> se3_right_jacobian(const Vector6d& xi);
+Eigen::Matrix<double, 6, 6> se3_right_jacobian_inverse(const Vector6d& xi);
+
 // The left-perturbation update T <- Exp(delta) * T.
 Eigen::Isometry3d perturb(const Vector6d& delta, const Eigen::Isometry3d& T);
 

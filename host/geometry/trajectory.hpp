@@ -57,6 +57,12 @@ class Trajectory {
 // InputError naming file:line for a wrong field count, a non-numeric or non-finite field, a
 // zero-norm quaternion or a time not later than the previous line's.
 Trajectory read_tum(const std::filesystem::path& path);
+// The same layout with times in another unit (TUM-VIE mocap files count microseconds: 1e-6).
+Trajectory read_tum(const std::filesystem::path& path, double seconds_per_unit);
+// TUM-VIE motion-capture ground truth ("t[us] tx ty tz qx qy qz qw" of the IMU/marker body in the
+// mocap world) turned into camera-to-world poses with the calibration's T_imu_cam:
+// T_world_camera = T_world_imu * T_imu_camera.
+Trajectory read_tumvie_mocap(const std::filesystem::path& path, const Eigen::Isometry3d& T_imu_camera);
 
 // Writes a "# t tx ty tz qx qy qz qw" header then one line a pose: time with %.9f (1 ns), the
 // other fields with %.9g (9 significant digits; quaternion with w >= 0). Atomic: the file

@@ -29,7 +29,17 @@ void check_later(const std::filesystem::path& file, size_t line, double t, const
 
 }  // namespace
 
-Trajectory read_tum(const std::filesystem::path& path) {
+Trajectory read_tum(const std::filesystem::path& path) { return read_tum(path, 1.0); }
+
+Trajectory read_tumvie_mocap(const std::filesystem::path& path, const Eigen::Isometry3d& T_imu_camera) {
+  Trajectory imu = read_tum(path, 1e-6);
+  std::vector<StampedPose> cameras;
+  cameras.reserve(imu.size());
+  for (const StampedPose& p : imu.poses()) cameras.push_back({p.t, p.T_world_camera * T_imu_camera});
+  return Trajectory(std::move(cameras));
+}
+
+Trajectory read_tum(const std::filesystem::path& path, double seconds_per_unit) {
   const MappedFile file(path);
   static constexpr const char* kNames[8] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
   std::vector<StampedPose> poses;
@@ -39,6 +49,7 @@ Trajectory read_tum(const std::filesystem::path& path) {
                     fmt::format("expected 8 fields 't tx ty tz qx qy qz qw', found {}", line.fields.size()));
     double v[8];
     for (size_t i = 0; i < 8; ++i) v[i] = parse_finite(path, line.number, kNames[i], line.fields[i]);
+    v[0] *= seconds_per_unit;
     check_later(path, line.number, v[0], poses);
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // Eigen's constructor takes w first
     if (!(q.norm() > 1e-12)) throw_at_line(path, line.number, "quaternion (qx qy qz qw) has zero norm");

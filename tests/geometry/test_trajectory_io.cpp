@@ -176,3 +176,28 @@ TEST(PoseMatrices, ErrorsNameFileAndLine) {
 
 }  // namespace
 }  // namespace e2egs::testing
+
+namespace e2egs::testing {
+namespace {
+
+TEST(TumVieMocap, MicrosecondsAndTheImuToCameraTransform) {
+  TempDir dir;
+  const auto file = dir.write("mocap_data.txt",
+                              "# timestamp[us] tx ty tz qx qy qz qw\n"
+                              "1000000 1 2 3 0 0 0 1\n"
+                              "1005000 1.1 2 3 0 0 0.7071067811865476 0.7071067811865476\n");
+  Eigen::Isometry3d T_imu_cam = Eigen::Isometry3d::Identity();
+  T_imu_cam.translation() = Eigen::Vector3d(0.1, 0, 0);
+  const host::Trajectory t = host::read_tumvie_mocap(file, T_imu_cam);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t[0].t, 1.0);
+  EXPECT_NEAR(t[1].t, 1.005, 1e-12);
+  EXPECT_TRUE(t[0].T_world_camera.translation().isApprox(Eigen::Vector3d(1.1, 2, 3), 1e-12));
+  // 90 degrees about z: the camera's offset along the IMU's x points along world y.
+  EXPECT_TRUE(t[1].T_world_camera.translation().isApprox(Eigen::Vector3d(1.1, 2.1, 3), 1e-9));
+  const auto bad = dir.write("bad.txt", "1000000 1 2 3 0 0 0 1\n999999 1 2 3 0 0 0 1\n");
+  EXPECT_THROW(host::read_tumvie_mocap(bad, T_imu_cam), host::InputError);
+}
+
+}  // namespace
+}  // namespace e2egs::testing

@@ -270,8 +270,16 @@ RenderGradients render_backward(const std::vector<Gaussian>& gaussians, const Ca
     double gz = GJ(0, 0) * (-fx / z2) + GJ(1, 1) * (-fy / z2) + GJ(0, 2) * (2.0 * fx * d.tx / z3) +
                 GJ(1, 2) * (2.0 * fy * d.ty / z3);
     // Clamped: tx = +-lim z, so dtx/dx = 0 and dtx/dz = tx / z.
-    if (d.clamped_x) gz += dL_dtx * d.tx / z; else gp.x() += dL_dtx;
-    if (d.clamped_y) gz += dL_dty * d.ty / z; else gp.y() += dL_dty;
+    if (d.clamped_x) {
+      gz += dL_dtx * d.tx / z;
+    } else {
+      gp.x() += dL_dtx;
+    }
+    if (d.clamped_y) {
+      gz += dL_dty * d.ty / z;
+    } else {
+      gp.y() += dL_dty;
+    }
     gp.z() += gz;
 
     // Sigma_c = W Sigma W^T, Sigma = M M^T, M = R S.

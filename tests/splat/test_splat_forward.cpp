@@ -57,6 +57,10 @@ std::vector<reference::Gaussian> hard_scene(std::mt19937& rng, int count, const 
   return scene;
 }
 
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << "seed " << c.seed << ", " << c.width << "x" << c.height << ", " << c.count << " Gaussians";
+}
+
 class SplatForwardTest : public GpuTest, public ::testing::WithParamInterface<Case> {};
 
 TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
@@ -120,7 +124,11 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SplatForwardTest,
                          ::testing::Values(Case{1, 32, 24, 12}, Case{2, 48, 40, 60}, Case{3, 67, 45, 200},
-                                           Case{4, 160, 120, 1500}, Case{5, 17, 90, 40}));
+                                           Case{4, 160, 120, 1500}, Case{5, 17, 90, 40}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return "seed" + std::to_string(info.param.seed) + "_" + std::to_string(info.param.width) +
+                                  "x" + std::to_string(info.param.height) + "_n" + std::to_string(info.param.count);
+                         });
 
 TEST_F(GpuTest, SplatRendererOfNothingShowsTheBackground) {
   host::SplatRenderer renderer(context(), pipelines(), {20, 20, 9.5, 7.5, 20, 16}, 4);

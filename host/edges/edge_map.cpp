@@ -1,0 +1,181 @@
+#include "host/edges/edge_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace e2egs::host {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("edge map: " + what); }
+
+void check_params(SensorSize size, size_t map_count, const EdgeMapParams& params) {
+  if (size.width == 0 || size.height == 0) fail("image size is zero");
+  if (params.windows < 2) fail("needs T >= 2 event maps (params.windows = " + std::to_string(params.windows) + ")");
+  if (map_count != params.windows)
+    fail("got " + std::to_string(map_count) + " event maps, params.windows = " + std::to_string(params.windows));
+  if (params.patch_size == 0) fail("patch size is 0");
+  if (params.patch_size > size.width || params.patch_size > size.height)
+    fail("patch size " + std::to_string(params.patch_size) + " exceeds the image " + std::to_string(size.width) +
+         "x" + std::to_string(size.height));
+  if (!(params.overlap >= 0.0 && params.overlap < 1.0))
+    fail("overlap must lie in [0, 1), got " + std::to_string(params.overlap));
+  for (double s : {params.sigma, params.sigma_post, params.mad_k})
+    if (!std::isfinite(s) || s < 0.0) fail("sigma, sigma_post and mad_k must be finite and >= 0");
+}
+
+double population_variance(const ScalarMap& d, uint32_t x0, uint32_t y0, uint32_t p) {
+  double sum = 0.0;
+  for (uint32_t y = y0; y < y0 + p; ++y)
+    for (uint32_t x = x0; x < x0 + p; ++x) sum += d.at(x, y);
+  const double n = double(p) * p;
+  const double mean = sum / n;
+  double sq = 0.0;  // two passes: no cancellation, this is the reference
+  for (uint32_t y = y0; y < y0 + p; ++y)
+    for (uint32_t x = x0; x < x0 + p; ++x) sq += (d.at(x, y) - mean) * (d.at(x, y) - mean);
+  return sq / n;
+}
+
+void normalise_to_max(ScalarMap& m) {
+  const double peak = m.values.empty() ? 0.0 : *std::max_element(m.values.begin(), m.values.end());
+  if (peak > 0.0)
+    for (double& v : m.values) v /= peak;
+}
+
+EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>& maps, const EdgeMapParams& params) {
+  check_params(size, maps.size(), params);
+  const size_t pixels = size_t{size.width} * size.height;
+  bool any_nonzero = false;
+  for (size_t t = 0; t < maps.size(); ++t) {
+    if (maps[t].size() != pixels)
+      fail("event map " + std::to_string(t) + " has " + std::to_string(maps[t].size()) + " values, expected " +
+           std::to_string(size.width) + "x" + std::to_string(size.height) + " = " + std::to_string(pixels));
+    for (float v : maps[t]) {
+      if (!std::isfinite(v)) fail("event map " + std::to_string(t) + " holds a non-finite value");
+      any_nonzero = any_nonzero || v != 0.0f;
+    }
+  }
+  if (!any_nonzero) fail("every event map is all zero (no events in the windows)");
+
+  // Steps 1-2: blurred maps and their absolute temporal differences.
+  std::vector<ScalarMap> blurred;
+  for (const auto& m : maps) {
+    ScalarMap e(size.width, size.height);
+    std::copy(m.begin(), m.end(), e.values.begin());
+    blurred.push_back(gaussian_blur(e, params.sigma));
+  }
+  std::vector<ScalarMap> diffs;
+  for (size_t t = 1; t < blurred.size(); ++t) {
+    ScalarMap d(size.width, size.height);
+    for (size_t i = 0; i < pixels; ++i) d.values[i] = std::abs(blurred[t].values[i] - blurred[t - 1].values[i]);
+    diffs.push_back(std::move(d));
+  }
+
+  // Step 3: patch scores.
+  EdgeMapResult r;
+  r.size = size;
+  r.patch_size = params.patch_size;
+  r.stride = patch_stride(params.patch_size, params.overlap);
+  const std::vector<uint32_t> xs = patch_origins(size.width, r.patch_size, r.stride);
+  const std::vector<uint32_t> ys = patch_origins(size.height, r.patch_size, r.stride);
+  r.patch_columns = static_cast<uint32_t>(xs.size());
+  r.patch_rows = static_cast<uint32_t>(ys.size());
+  std::vector<double> scores;
+  for (uint32_t y : ys)
+    for (uint32_t x : xs) {
+      double c = 0.0;
+      for (const ScalarMap& d : diffs) c = std::max(c, population_variance(d, x, y, r.patch_size));
+      r.patches.push_back({x, y, c, false});
+      scores.push_back(c);
+    }
+
+  // Step 4: adaptive threshold. Without an Otsu split every score is equal and none exceeds it.
+  if (params.rule == PatchThresholdRule::Otsu)
+    r.tau = otsu_threshold(scores).value_or(scores.front());
+  else
+    r.tau = median_mad_threshold(scores, params.mad_k);
+
+  // Step 5: per-pixel maximum over the edge patches.
+  r.raw = ScalarMap(size.width, size.height);
+  for (EdgePatch& patch : r.patches) {
+    patch.edge = patch.score > r.tau;
+    if (!patch.edge) continue;
+    ++r.edge_patches;
+    for (uint32_t y = patch.y; y < patch.y + r.patch_size; ++y)
+      for (uint32_t x = patch.x; x < patch.x + r.patch_size; ++x) r.raw.at(x, y) = std::max(r.raw.at(x, y), patch.score);
+  }
+  normalise_to_max(r.raw);
+
+  // Step 6.
+  r.post = postprocess_edge_map(r.raw, params.sigma_post, params.closing_radius);
+  r.map = r.post.map;
+  return r;
+}
+
+}  // namespace
+
+uint32_t patch_stride(uint32_t patch_size, double overlap) {
+  return static_cast<uint32_t>(std::max<long>(1, std::lround(patch_size * (1.0 - overlap))));
+}
+
+std::vector<uint32_t> patch_origins(uint32_t extent, uint32_t patch_size, uint32_t stride) {
+  if (patch_size == 0 || patch_size > extent || stride == 0)
+    throw std::invalid_argument("patch_origins: needs 1 <= patch size <= extent and stride >= 1");
+  std::vector<uint32_t> origins;
+  for (uint32_t o = 0; o + patch_size <= extent; o += stride) origins.push_back(o);
+  if (origins.back() + patch_size < extent) origins.push_back(extent - patch_size);
+  return origins;
+}
+
+EdgePostprocess postprocess_edge_map(const ScalarMap& raw, double sigma_post, uint32_t closing_radius) {
+  EdgePostprocess out;
+  out.smoothed = gaussian_blur(raw, sigma_post);
+  std::vector<double> nonzero;
+  for (double v : out.smoothed.values)
+    if (v > 0.0) nonzero.push_back(v);
+  out.threshold = otsu_threshold(nonzero).value_or(0.0);
+
+  out.kept = BinaryMask(raw.width, raw.height);
+  ScalarMap kept_values(raw.width, raw.height);
+  for (size_t i = 0; i < raw.pixels(); ++i)
+    if (out.smoothed.values[i] > out.threshold) {
+      out.kept.values[i] = 1;
+      kept_values.values[i] = out.smoothed.values[i];
+    }
+  out.support = close(out.kept, closing_radius);
+
+  out.map = kept_values;
+  const int r = static_cast<int>(closing_radius);
+  for (uint32_t y = 0; y < raw.height; ++y)
+    for (uint32_t x = 0; x < raw.width; ++x) {
+      if (!out.support.at(x, y) || out.kept.at(x, y)) continue;
+      double best = 0.0;  // a pixel closing added: strongest kept neighbour
+      for (int j = std::max(0, int(y) - r); j <= std::min(int(raw.height) - 1, int(y) + r); ++j)
+        for (int i = std::max(0, int(x) - r); i <= std::min(int(raw.width) - 1, int(x) + r); ++i)
+          best = std::max(best, kept_values.at(uint32_t(i), uint32_t(j)));
+      out.map.at(x, y) = best;
+    }
+  normalise_to_max(out.map);
+  return out;
+}
+
+EdgeMapResult compute_edge_map(SensorSize size, std::span<const std::vector<float>> maps, const EdgeMapParams& params) {
+  std::vector<std::span<const float>> views(maps.begin(), maps.end());
+  return compute(size, views, params);
+}
+
+EdgeMapResult compute_edge_map(SensorSize size, std::span<const float> maps_window_major,
+                               const EdgeMapParams& params) {
+  const size_t pixels = size_t{size.width} * size.height;
+  if (pixels == 0) fail("image size is zero");
+  if (maps_window_major.size() % pixels != 0)
+    fail(std::to_string(maps_window_major.size()) + " values are not a whole number of " + std::to_string(size.width) +
+         "x" + std::to_string(size.height) + " maps");
+  std::vector<std::span<const float>> views;
+  for (size_t o = 0; o < maps_window_major.size(); o += pixels) views.push_back(maps_window_major.subspan(o, pixels));
+  return compute(size, views, params);
+}
+
+}  // namespace e2egs::host

@@ -1,0 +1,105 @@
+#pragma once
+// Edge map from patch-based temporal coherence (paper Sec. 3.2), the double-precision CPU
+// reference the GPU kernels are tested against.
+//
+// From T consecutive event maps E_1..E_T:
+//   1. B_t = G_sigma * E_t             separable Gaussian, radius ceil(3 sigma), zero padding
+//   2. D_t = |B_t - B_{t-1}|, t = 2..T
+//   3. p x p patches at stride max(1, round(p (1 - rho))) from 0; along each axis one more patch
+//      is aligned to the far border when the stride grid does not end there, so every pixel lies in
+//      at least one patch. Patch score C(P) = max_t Var(D_t(P)), population variance over p*p.
+//   4. tau from the patch scores (Otsu by default, or median + k * MAD); P is an edge patch when
+//      C(P) > tau.
+//   5. M_raw(x) = max of C(P) over the edge patches containing x (0 if none), divided by max M_raw.
+//   6. Post-processing (see postprocess_edge_map): S = G_sigma_post * M_raw; Otsu threshold on the
+//      non-zero values of S; closing of the kept support; M = S on it, normalised to [0, 1].
+//
+// Why it is invariant to a global scale of E: every step is linear or positively homogeneous up to
+// the two normalisations, and Otsu / median+MAD thresholds scale with their inputs. M is therefore
+// a property of the event pattern, not of the contrast threshold or window length.
+//
+// Resolution: M_raw is constant on the cells the patch grid cuts the image into (stride-sized
+// away from the borders), so M marks edge *regions* a patch wide, not one-pixel edge curves.
+
+#include "host/edges/image_ops.hpp"
+#include "host/events/event_stream.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace e2egs::host {
+
+enum class PatchThresholdRule {
+  Otsu,       // Otsu's split of the patch scores: edge patches are the upper class
+  MedianMad,  // median + mad_k * 1.4826 * MAD of the scores (robust "k sigma above typical")
+};
+
+// Defaults are this engine's choices (the paper leaves them to its unavailable supplement).
+struct EdgeMapParams {
+  uint32_t windows = 4;        // T, consecutive event maps per edge map (>= 2)
+  uint32_t patch_size = 16;    // p, pixels; must not exceed either image side
+  double overlap = 0.5;        // rho in [0, 1): stride = max(1, round(p (1 - rho))) = 8 px
+  double sigma = 1.0;          // G_sigma on each E_t, pixels; suppresses single-pixel noise events
+  PatchThresholdRule rule = PatchThresholdRule::Otsu;
+  double mad_k = 3.0;          // k of the MedianMad rule
+  double sigma_post = 1.0;     // smoothing of M_raw, pixels
+  uint32_t closing_radius = 1; // r of the (2r+1)^2 square used for closing
+};
+
+// Stride of the patch grid for p and rho.
+uint32_t patch_stride(uint32_t patch_size, double overlap);
+// Patch origins along one axis of `extent` pixels: 0, stride, 2 stride, ... while the patch fits,
+// plus extent - p when the last one stops short of the border. Requires 1 <= p <= extent.
+std::vector<uint32_t> patch_origins(uint32_t extent, uint32_t patch_size, uint32_t stride);
+
+struct EdgePatch {
+  uint32_t x = 0;  // top-left pixel; the patch covers [x, x + p) x [y, y + p)
+  uint32_t y = 0;
+  double score = 0.0;  // C(P), in the units of E squared
+  bool edge = false;   // score > tau
+};
+
+// Post-processing of M_raw (step 6), with its intermediate products.
+struct EdgePostprocess {
+  ScalarMap smoothed;       // S = G_sigma_post * M_raw
+  double threshold = 0.0;   // Otsu over the non-zero values of S; 0 when they do not split
+  BinaryMask kept;          // S > threshold
+  BinaryMask support;       // closing of `kept`
+  ScalarMap map;            // M in [0, 1], zero off `support`
+};
+
+// M = S on `kept`; a pixel that closing added takes the largest S of the kept pixels in its
+// (2r+1)^2 neighbourhood (it has one: it lies in the dilation), so gaps are bridged at the
+// strength of their ends rather than by the low smoothed value in the gap. Then M /= max M. A
+// zero M_raw gives a zero M.
+EdgePostprocess postprocess_edge_map(const ScalarMap& raw, double sigma_post, uint32_t closing_radius);
+
+struct EdgeMapResult {
+  SensorSize size;
+  uint32_t patch_size = 0;
+  uint32_t stride = 0;
+  uint32_t patch_columns = 0;
+  uint32_t patch_rows = 0;
+  std::vector<EdgePatch> patches;  // row-major over the patch grid: [row * patch_columns + column]
+  double tau = 0.0;                // patch threshold (the common score when all scores are equal)
+  size_t edge_patches = 0;
+  ScalarMap raw;                   // M_raw, normalised to max 1 (all zero without edge patches)
+  EdgePostprocess post;            // smoothed, threshold, kept, support
+  ScalarMap map;                   // M in [0, 1] (same as post.map)
+};
+
+// `maps` are E_1..E_T, each width * height row-major. Throws std::invalid_argument naming the
+// problem for: a zero image size; a map count other than params.windows or below 2; a map of the
+// wrong size; a non-finite value; every map all zero; p = 0 or p larger than either side;
+// overlap outside [0, 1); negative or non-finite sigmas or mad_k. Maps that are non-zero but all
+// equal (no temporal change) are not an error: every score is 0, no patch is an edge patch and M
+// is zero everywhere.
+EdgeMapResult compute_edge_map(SensorSize size, std::span<const std::vector<float>> maps,
+                               const EdgeMapParams& params = {});
+// The same for maps stored back to back, [window][pixel] (the layout of EventMaps::maps).
+EdgeMapResult compute_edge_map(SensorSize size, std::span<const float> maps_window_major,
+                               const EdgeMapParams& params = {});
+
+}  // namespace e2egs::host

@@ -1,0 +1,203 @@
+#include "host/edges/edge_baselines.hpp"
+#include "host/edges/edge_map.hpp"
+#include "tests/edges/edge_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace e2egs::testing {
+namespace {
+
+using host::EdgeMapParams;
+using host::SensorSize;
+
+void expect_invalid(const std::function<void()>& call, const std::string& fragment) {
+  try {
+    call();
+    ADD_FAILURE() << "no exception, expected one mentioning \"" << fragment << "\"";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(EdgeMap, PatchGridCoversTheImage) {
+  EXPECT_EQ(host::patch_stride(16, 0.5), 8u);
+  EXPECT_EQ(host::patch_stride(16, 0.75), 4u);
+  EXPECT_EQ(host::patch_stride(16, 0.0), 16u);
+  EXPECT_EQ(host::patch_stride(16, 0.99), 1u);  // round(0.16) = 0, clamped to 1
+  EXPECT_EQ(host::patch_origins(128, 16, 8), (std::vector<uint32_t>{0, 8, 16, 24, 32, 40, 48, 56, 64, 72, 80, 88, 96, 104, 112}));
+  EXPECT_EQ(host::patch_origins(100, 16, 8), (std::vector<uint32_t>{0, 8, 16, 24, 32, 40, 48, 56, 64, 72, 80, 84}));
+  EXPECT_EQ(host::patch_origins(16, 16, 8), (std::vector<uint32_t>{0}));
+  for (uint32_t extent : {16u, 17u, 31u, 100u, 101u})
+    for (uint32_t stride : {1u, 5u, 8u, 16u}) {
+      std::vector<int> covered(extent, 0);
+      for (uint32_t o : host::patch_origins(extent, 16, stride))
+        for (uint32_t i = o; i < o + 16; ++i) ++covered.at(i);
+      for (uint32_t i = 0; i < extent; ++i) EXPECT_GT(covered[i], 0) << extent << " " << stride << " " << i;
+    }
+}
+
+// The map lights up along the swept edge and stays exactly zero in the noise far from it: beyond
+// the blur of E (radius 3), a patch (up to p sqrt 2 across for a tilted edge), the post blur
+// radius (3) and the closing (1).
+TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
+  for (host::PatchThresholdRule rule : {host::PatchThresholdRule::Otsu, host::PatchThresholdRule::MedianMad})
+    for (double phi : {0.0, std::numbers::pi / 6, std::numbers::pi / 2}) {
+      MovingEdge edge;
+      edge.phi = phi;
+      if (phi > 1.0) edge.c0 = 30.0;  // horizontal edge in the 96-row image
+      EdgeMapParams params;
+      params.rule = rule;
+      const auto r = host::compute_edge_map({edge.width, edge.height}, edge.maps(), params);
+      const std::string what = "phi " + std::to_string(phi) + (rule == host::PatchThresholdRule::Otsu ? " otsu" : " mad");
+      EXPECT_GT(r.edge_patches, 0u) << what;
+      double sum_on = 0.0, min_on = 1.0;
+      size_t on = 0;
+      for (uint32_t y = 0; y < edge.height; ++y)
+        for (uint32_t x = 0; x < edge.width; ++x) {
+          const double m = r.map.at(x, y), dist = edge.distance_from_sweep(x, y);
+          if (dist == 0.0) {  // on the sweep
+            sum_on += m;
+            min_on = std::min(min_on, m);
+            ++on;
+          }
+          if (dist > 3 + 16 * std::sqrt(2.0) + 3 + 1) { EXPECT_EQ(m, 0.0) << what << " at " << x << "," << y; }
+        }
+      EXPECT_GT(min_on, 0.2) << what;        // every swept pixel is marked
+      EXPECT_GT(sum_on / on, 0.6) << what;   // and strongly on average
+      // Every edge patch reaches the sweep blurred by G_sigma (radius 3); noise alone makes none.
+      for (const auto& patch : r.patches) {
+        if (!patch.edge) continue;
+        double nearest = std::numeric_limits<double>::infinity();
+        for (uint32_t y = patch.y; y < patch.y + r.patch_size; ++y)
+          for (uint32_t x = patch.x; x < patch.x + r.patch_size; ++x) nearest = std::min(nearest, edge.distance_from_sweep(x, y));
+        EXPECT_LE(nearest, 3.0) << what << " patch " << patch.x << "," << patch.y;
+      }
+      EXPECT_GE(*std::min_element(r.map.values.begin(), r.map.values.end()), 0.0);
+      EXPECT_EQ(*std::max_element(r.map.values.begin(), r.map.values.end()), 1.0);
+      EXPECT_EQ(*std::max_element(r.raw.values.begin(), r.raw.values.end()), 1.0);
+    }
+}
+
+// Scaling every event map by the same factor (another contrast threshold) leaves M unchanged up
+// to float rounding of the scaled inputs (1e-6), with the same patch decisions and support.
+TEST(EdgeMap, InvariantToAGlobalScaleOfE) {
+  const MovingEdge edge;
+  const auto maps = edge.maps();
+  const auto base = host::compute_edge_map({edge.width, edge.height}, maps);
+  for (float scale : {13.7f, 1e-3f}) {
+    auto scaled = maps;
+    for (auto& m : scaled)
+      for (float& v : m) v *= scale;
+    const auto r = host::compute_edge_map({edge.width, edge.height}, scaled);
+    ASSERT_EQ(r.patches.size(), base.patches.size());
+    for (size_t i = 0; i < r.patches.size(); ++i) EXPECT_EQ(r.patches[i].edge, base.patches[i].edge) << i;
+    EXPECT_NEAR(r.tau / (double(scale) * scale), base.tau, 1e-5 * base.tau);
+    EXPECT_EQ(r.post.support.values, base.post.support.values) << scale;
+    for (size_t i = 0; i < r.map.pixels(); ++i) ASSERT_NEAR(r.map.values[i], base.map.values[i], 1e-6) << scale << " " << i;
+  }
+}
+
+TEST(EdgeMap, WindowMajorOverloadMatches) {
+  const MovingEdge edge;
+  const auto maps = edge.maps();
+  std::vector<float> flat;
+  for (const auto& m : maps) flat.insert(flat.end(), m.begin(), m.end());
+  const auto a = host::compute_edge_map({edge.width, edge.height}, maps);
+  const auto b = host::compute_edge_map(SensorSize{edge.width, edge.height}, std::span<const float>(flat));
+  EXPECT_EQ(a.map.values, b.map.values);
+  expect_invalid([&] { host::compute_edge_map(SensorSize{edge.width, edge.height}, std::span<const float>(flat).first(flat.size() - 1)); },
+                 "whole number");
+}
+
+// Closing in the post-processing bridges a gap between two kept pieces, and the bridge takes the
+// strength of its ends.
+TEST(EdgeMap, PostprocessClosesGapsAtNeighbourStrength) {
+  host::ScalarMap raw(40, 20);
+  for (uint32_t x = 2; x < 38; ++x)
+    if (x != 20) raw.at(x, 10) = 1.0;
+  // sigma_post = 0 keeps the gap empty before closing; a faint background pixel gives Otsu a split.
+  raw.at(5, 2) = 0.01;
+  const auto post = host::postprocess_edge_map(raw, 0.0, 1);
+  EXPECT_EQ(post.kept.at(20, 10), 0);
+  EXPECT_EQ(post.kept.at(5, 2), 0);
+  EXPECT_EQ(post.support.at(20, 10), 1);
+  EXPECT_EQ(post.map.at(20, 10), 1.0);
+  EXPECT_EQ(post.support.count(), post.kept.count() + 1);
+  // With the default smoothing the same input is one connected run along row 10.
+  const auto smooth = host::postprocess_edge_map(raw, 1.0, 1);
+  for (uint32_t x = 3; x < 37; ++x) EXPECT_GT(smooth.map.at(x, 10), 0.5) << x;
+}
+
+TEST(EdgeMap, DegenerateInputsAreRejectedClearly) {
+  const MovingEdge edge;
+  const SensorSize size{edge.width, edge.height};
+  const auto maps = edge.maps();
+  const std::vector<std::vector<float>> zeros(4, std::vector<float>(maps[0].size(), 0.0f));
+  expect_invalid([&] { host::compute_edge_map(size, zeros); }, "all zero");
+  EdgeMapParams one;
+  one.windows = 1;
+  expect_invalid([&] { host::compute_edge_map(size, std::span(maps).first(1), one); }, "T >= 2");
+  expect_invalid([&] { host::compute_edge_map(size, std::span(maps).first(3)); }, "got 3 event maps");
+  auto short_map = maps;
+  short_map[2].pop_back();
+  expect_invalid([&] { host::compute_edge_map(size, short_map); }, "event map 2 has");
+  auto nan_map = maps;
+  nan_map[1][7] = std::numeric_limits<float>::quiet_NaN();
+  expect_invalid([&] { host::compute_edge_map(size, nan_map); }, "non-finite");
+  EdgeMapParams big;
+  big.patch_size = 97;
+  expect_invalid([&] { host::compute_edge_map(size, maps, big); }, "exceeds the image");
+  EdgeMapParams overlap;
+  overlap.overlap = 1.0;
+  expect_invalid([&] { host::compute_edge_map(size, maps, overlap); }, "overlap");
+  expect_invalid([&] { host::compute_edge_map({0, 96}, maps); }, "size is zero");
+  // Identical non-zero maps: no temporal change, so no edge, and no error.
+  const std::vector<std::vector<float>> still(4, maps[0]);
+  const auto r = host::compute_edge_map(size, still);
+  EXPECT_EQ(r.edge_patches, 0u);
+  EXPECT_EQ(r.post.support.count(), 0u);
+  EXPECT_EQ(*std::max_element(r.map.values.begin(), r.map.values.end()), 0.0);
+}
+
+// The baselines on the same windows: counts mark the swept band (3 events a pixel in one window
+// against mostly single noise events), smoothed |E| marks it and not the isolated noise.
+TEST(EdgeMap, Baselines) {
+  MovingEdge edge;
+  const auto maps = edge.maps();
+  std::vector<uint32_t> counts;
+  for (const auto& m : maps)
+    for (int polarity = 0; polarity < 2; ++polarity)
+      for (float v : m) {
+        const int n = int(std::lround(std::abs(v) / edge.contrast));
+        counts.push_back((polarity == 0) == (v > 0) ? uint32_t(n) : 0u);
+      }
+  const auto a = host::event_count_baseline({edge.width, edge.height}, counts);
+  const auto b = host::smoothed_abs_baseline({edge.width, edge.height}, maps, 1.0);
+  size_t band = 0, band_marked = 0, off = 0, off_marked = 0;
+  for (uint32_t y = 0; y < edge.height; ++y)
+    for (uint32_t x = 0; x < edge.width; ++x) {
+      const double dist = edge.distance_from_sweep(x, y);
+      (dist == 0.0 ? band : off) += 1;
+      (dist == 0.0 ? band_marked : off_marked) += a.mask.at(x, y);
+      // Inside the band away from its sides and from the top and bottom rows, where the zero
+      // padding of the blur takes up to half the value.
+      const bool inner = edge.distance_from_sweep(x - 1, y) == 0.0 && edge.distance_from_sweep(x + 1, y) == 0.0;
+      if (dist == 0.0 && inner && y > 0 && y + 1 < edge.height) { EXPECT_EQ(b.mask.at(x, y), 1) << x << "," << y; }
+      if (dist > 4.0) { EXPECT_EQ(b.mask.at(x, y), 0) << x << "," << y; }
+    }
+  // A band pixel that shares its window with a noise event of the other sign counts 2, and a few
+  // pixels far off see two noise events: hence rates, not exact masks, for the count baseline.
+  EXPECT_GE(double(band_marked) / band, 0.97);
+  EXPECT_LE(double(off_marked) / off, 0.005);
+  expect_invalid([&] { host::event_count_baseline({edge.width, edge.height}, std::span(counts).first(5)); }, "whole number");
+}
+
+}  // namespace
+}  // namespace e2egs::testing
