@@ -125,9 +125,9 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 INSTANTIATE_TEST_SUITE_P(Scenes, SplatForwardTest,
                          ::testing::Values(Case{1, 32, 24, 12}, Case{2, 48, 40, 60}, Case{3, 67, 45, 200},
                                            Case{4, 160, 120, 1500}, Case{5, 17, 90, 40}),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           return "seed" + std::to_string(info.param.seed) + "_" + std::to_string(info.param.width) +
-                                  "x" + std::to_string(info.param.height) + "_n" + std::to_string(info.param.count);
+                         [](const ::testing::TestParamInfo<Case>& test) {
+                           return "seed" + std::to_string(test.param.seed) + "_" + std::to_string(test.param.width) +
+                                  "x" + std::to_string(test.param.height) + "_n" + std::to_string(test.param.count);
                          });
 
 TEST_F(GpuTest, SplatRendererOfNothingShowsTheBackground) {
