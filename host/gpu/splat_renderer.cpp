@@ -1,6 +1,7 @@
 #include "host/gpu/splat_renderer.hpp"
 
 #include "engine/error.hpp"
+#include "host/gpu/push_constants.hpp"
 
 #include <fmt/format.h>
 
@@ -55,14 +56,8 @@ void SplatRenderer::reserve_intersections(uint32_t count) {
 
 shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint32_t count, float background) const {
   shared::SplatCameraPush p{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) p.rotation[3 * r + c] = static_cast<float>(T_cw.linear()(r, c));
-    p.translation[r] = static_cast<float>(T_cw.translation()[r]);
-  }
-  p.fx = camera_.fx;
-  p.fy = camera_.fy;
-  p.cx = camera_.cx;
-  p.cy = camera_.cy;
+  write_rigid_transform(p, T_cw);
+  write_pinhole(p, camera_.fx, camera_.fy, camera_.cx, camera_.cy);
   p.width = camera_.width;
   p.height = camera_.height;
   p.tiles_x = tiles_x_;

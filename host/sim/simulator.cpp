@@ -1,6 +1,7 @@
 #include "host/sim/simulator.hpp"
 
 #include "engine/error.hpp"
+#include "host/gpu/push_constants.hpp"
 
 #include <fmt/format.h>
 
@@ -99,16 +100,9 @@ Simulator::Simulator(const engine::Context& context, engine::PipelineCache& cach
 }
 
 shared::RenderPush Simulator::render_push(double t) const {
-  const Eigen::Isometry3d pose = path_.pose_at(t);
   shared::RenderPush push{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) push.rotation[3 * r + c] = static_cast<float>(pose.linear()(r, c));
-    push.translation[r] = static_cast<float>(pose.translation()[r]);
-  }
-  push.fx = static_cast<float>(scene_.fx);
-  push.fy = static_cast<float>(scene_.fy);
-  push.cx = static_cast<float>(scene_.cx);
-  push.cy = static_cast<float>(scene_.cy);
+  write_rigid_transform(push, path_.pose_at(t));
+  write_pinhole(push, scene_.fx, scene_.fy, scene_.cx, scene_.cy);
   push.width = scene_.width;
   push.height = scene_.height;
   push.supersample = scene_.render.supersample;
@@ -125,14 +119,8 @@ shared::RenderPush Simulator::render_push(double t) const {
 shared::FlowPush Simulator::flow_push(double t, double probe) const {
   const Eigen::Isometry3d later_from_earlier = path_.pose_at(t + probe).inverse() * path_.pose_at(t);
   shared::FlowPush push{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) push.rotation[3 * r + c] = static_cast<float>(later_from_earlier.linear()(r, c));
-    push.translation[r] = static_cast<float>(later_from_earlier.translation()[r]);
-  }
-  push.fx = static_cast<float>(scene_.fx);
-  push.fy = static_cast<float>(scene_.fy);
-  push.cx = static_cast<float>(scene_.cx);
-  push.cy = static_cast<float>(scene_.cy);
+  write_rigid_transform(push, later_from_earlier);
+  write_pinhole(push, scene_.fx, scene_.fy, scene_.cx, scene_.cy);
   push.width = scene_.width;
   push.height = scene_.height;
   return push;

@@ -1,5 +1,6 @@
 #include "host/camera/calibration_io.hpp"
 #include "host/io/input_error.hpp"
+#include "tests/expect_input_error.hpp"
 #include "tests/temp_dir.hpp"
 
 #include <fmt/format.h>
@@ -13,15 +14,6 @@ namespace {
 
 using host::InputError;
 
-template <typename Read>
-void expect_error(Read read, std::initializer_list<std::string> parts) {
-  try {
-    read();
-    ADD_FAILURE() << "no error; expected " << *parts.begin();
-  } catch (const InputError& e) {
-    for (const auto& part : parts) EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
-}
 
 // The values of ECD's shapes_rotation calib.txt.
 constexpr const char* kEcdLine =

@@ -1,6 +1,7 @@
 #include "host/geometry/se3.hpp"
 #include "host/geometry/trajectory.hpp"
 #include "host/io/input_error.hpp"
+#include "tests/expect_input_error.hpp"
 #include "tests/temp_dir.hpp"
 
 #include <fmt/format.h>
@@ -15,16 +16,6 @@ namespace {
 
 using host::InputError;
 
-// Expects `read` to throw an InputError whose message holds every one of `parts`.
-template <typename Read>
-void expect_error(Read read, std::initializer_list<std::string> parts) {
-  try {
-    read();
-    ADD_FAILURE() << "no error; expected " << *parts.begin();
-  } catch (const InputError& e) {
-    for (const auto& part : parts) EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
-}
 
 void expect_tum_error(const std::string& contents, std::initializer_list<std::string> parts) {
   TempDir dir;
