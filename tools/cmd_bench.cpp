@@ -140,6 +140,7 @@ void register_bench(CLI::App& app) {
 
   register_bench_readers(*bench);
   register_bench_simulate(*bench);
+  register_bench_edge_quality(*bench);
 }
 
 }  // namespace e2egs::tools

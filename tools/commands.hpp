@@ -20,6 +20,8 @@ void register_accumulate(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_bench_readers(CLI::App& bench);
 void register_bench_simulate(CLI::App& bench);
+void register_bench_edge_quality(CLI::App& bench);
 void register_simulate(CLI::App& app);
+void register_edges(CLI::App& app);
 
 }  // namespace e2egs::tools

@@ -65,7 +65,8 @@ TEST(Cli, VersionAndHelp) {
   const CliRun version = run("--version");
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_TRUE(contains(version.output, "e2egs ")) << version.output;
-  for (const char* sub : {"", "devices", "accumulate", "bench", "bench primitives", "bench accumulate"}) {
+  for (const char* sub : {"", "devices", "accumulate", "simulate", "edges", "bench", "bench primitives",
+                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality"}) {
     const CliRun help = run(std::string(sub) + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_TRUE(contains(help.output, "Usage")) << sub << ": " << help.output;
@@ -204,6 +205,35 @@ TEST(CliSimulate, RefusesToOverwriteAndReportsSceneErrors) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_TRUE(contains(r.output, "bad.toml:3: 'camera.width' must be an integer")) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+}
+
+}  // namespace
+}  // namespace e2egs::testing
+
+namespace e2egs::testing {
+namespace {
+
+TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
+  TempDir dir;
+  const auto data = std::string(E2EGS_SOURCE_DIR) + "/assets/samples/moving_gratings";
+  const CliRun r = run("edges --validation --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
+                       (dir / "m.exr").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(contains(r.output, "vulkan ")) << r.output;
+  const host::Image m = host::read_image(dir / "m.exr");
+  EXPECT_EQ(m.size.width, 160u);
+  float max = 0;
+  for (float v : m.pixels) {
+    EXPECT_GE(v, 0.0f);
+    EXPECT_LE(v, 1.0f);
+    max = std::max(max, v);
+  }
+  EXPECT_FLOAT_EQ(max, 1.0f);  // normalised
+  EXPECT_TRUE(std::filesystem::exists(dir / "m_raw.exr"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "m_scores.exr"));
+  const CliRun bad = run("edges --data " + data + " --t0 0.05 --t1 0.15 --windows 1 --out " + (dir / "x.png").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
 }  // namespace

@@ -1,0 +1,115 @@
+// e2egs edges: the temporal-coherence edge map M of a time range, with M_raw and the per-patch
+// scores beside it for inspection.
+
+#include "engine/context.hpp"
+#include "engine/pipeline.hpp"
+#include "host/edges/edge_map.hpp"
+#include "host/events/dataset.hpp"
+#include "host/events/ecd_reader.hpp"
+#include "host/io/atomic_write.hpp"
+#include "host/io/image_io.hpp"
+#include "host/io/input_error.hpp"
+#include "tools/commands.hpp"
+#include "tools/edge_windows.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <memory>
+
+namespace e2egs::tools {
+namespace {
+
+struct EdgesOptions {
+  std::filesystem::path data, out;
+  std::string format;
+  double t0 = 0, t1 = 0;
+  float contrast = 0.2f;
+  uint32_t width = 0, height = 0;
+  host::EdgeMapParams params;
+  std::string rule = "otsu";
+  DeviceOptions device;
+};
+
+// PNG: values scaled by their maximum into [0, 1]; EXR: raw values.
+void write_scalar(const std::filesystem::path& path, uint32_t width, uint32_t height, const std::vector<double>& values) {
+  std::vector<float> pixels(values.begin(), values.end());
+  if (!host::is_float_format(path)) {
+    const float max = pixels.empty() ? 0.0f : *std::max_element(pixels.begin(), pixels.end());
+    if (max > 0)
+      for (float& v : pixels) v /= max;
+  }
+  host::write_image(path, width, height, 1, pixels);
+}
+
+std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix) {
+  return out.parent_path() / (out.stem().string() + suffix + out.extension().string());
+}
+
+void run_edges(EdgesOptions o) {
+  using host::InputError;
+  if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
+  o.params.rule = o.rule == "mad" ? host::PatchThresholdRule::MedianMad : host::PatchThresholdRule::Otsu;
+  for (const auto& path : {o.out, beside(o.out, "_raw"), beside(o.out, "_scores")}) host::check_writable(path);
+
+  const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.data) : host::parse_event_format(o.format);
+  const std::filesystem::path file = host::event_file(o.data, format);
+  std::optional<host::SensorSize> sensor;
+  if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
+  else sensor = host::ecd_sensor_size(file.parent_path().empty() ? "." : file.parent_path());
+  if (!sensor) throw InputError(fmt::format("{}: sensor size unknown: pass --width and --height", file.string()));
+  const host::EventStream events = host::read_events(o.data, format, sensor, host::TimeWindow{o.t0, o.t1});
+  if (events.empty()) throw InputError(fmt::format("no events in [{}, {}) s in {}", o.t0, o.t1, file.string()));
+
+  engine::Context context({.device = o.device.device, .validation = o.device.validation});
+  engine::PipelineCache cache(context);
+  const host::DeviceEvents device_events(context, events);
+  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, o.params.windows,
+                                             {o.contrast, o.contrast});
+  const host::EdgeMapResult result = host::compute_edge_map(*sensor, maps.maps, o.params);
+
+  // Per-pixel view of the patch scores: the largest score of the patches covering each pixel.
+  host::ScalarMap scores(sensor->width, sensor->height, 0.0);
+  for (const host::EdgePatch& p : result.patches)
+    for (uint32_t y = p.y; y < p.y + result.patch_size; ++y)
+      for (uint32_t x = p.x; x < p.x + result.patch_size; ++x) scores.at(x, y) = std::max(scores.at(x, y), p.score);
+
+  write_scalar(o.out, sensor->width, sensor->height, result.map.values);
+  write_scalar(beside(o.out, "_raw"), sensor->width, sensor->height, result.raw.values);
+  write_scalar(beside(o.out, "_scores"), sensor->width, sensor->height, scores.values);
+  fmt::print("edge map of {} events in {} windows over [{}, {}) s: {} of {} patches above tau = {:.4g}; wrote {}, "
+             "{}, {}\n",
+             maps.events, o.params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
+             o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
+}
+
+}  // namespace
+
+void register_edges(CLI::App& app) {
+  auto o = std::make_shared<EdgesOptions>();
+  auto* command = app.add_subcommand("edges", "Edge map from patch-based temporal coherence of event maps (paper Sec. 3.2)");
+  command->footer(
+      "Splits [t0, t1) into --windows equal event maps. Writes OUT (M in [0, 1]), OUT_raw (M_raw) and\n"
+      "OUT_scores (per pixel, the largest score of the patches covering it). PNG: scaled to the maximum;\n"
+      "EXR: raw values. Parameters and their defaults: host/edges/edge_map.hpp.");
+  command->add_option("--data", o->data, "Event data (any supported layout)")->required()->check(CLI::ExistingPath);
+  command->add_option("--format", o->format, "ecd, tum-vie or replica (default: detected)");
+  command->add_option("--t0", o->t0, "Start, seconds")->required();
+  command->add_option("--t1", o->t1, "End, seconds")->required();
+  command->add_option("--out", o->out, "Output image (.png or .exr)")->required();
+  command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
+  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)");
+  command->add_option("--height", o->height, "Sensor height");
+  command->add_option("--windows", o->params.windows, "T, event maps")->capture_default_str()->check(CLI::Range(2, 64));
+  command->add_option("--patch-size", o->params.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
+  command->add_option("--overlap", o->params.overlap, "rho, in [0, 1)")->capture_default_str()->check(CLI::Range(0.0, 0.999));
+  command->add_option("--sigma", o->params.sigma, "G_sigma on each event map, pixels")->capture_default_str();
+  command->add_option("--rule", o->rule, "Patch threshold: otsu or mad")->check(CLI::IsMember({"otsu", "mad"}))->capture_default_str();
+  command->add_option("--mad-k", o->params.mad_k, "k of the mad rule")->capture_default_str();
+  command->add_option("--sigma-post", o->params.sigma_post, "Smoothing of M_raw, pixels")->capture_default_str();
+  command->add_option("--closing-radius", o->params.closing_radius, "Morphological closing radius")->capture_default_str();
+  add_device_options(*command, o->device);
+  command->callback([o] { run_edges(*o); });
+}
+
+}  // namespace e2egs::tools
