@@ -5,6 +5,7 @@
 #include "engine/pipeline.hpp"
 #include "host/edges/edge_map.hpp"
 #include "host/events/dataset.hpp"
+#include "host/gpu/edge_maps.hpp"
 #include "host/events/ecd_reader.hpp"
 #include "host/io/atomic_write.hpp"
 #include "host/io/image_io.hpp"
@@ -28,6 +29,7 @@ struct EdgesOptions {
   uint32_t width = 0, height = 0;
   host::EdgeMapParams params;
   std::string rule = "otsu";
+  bool cpu = false;
   DeviceOptions device;
 };
 
@@ -66,7 +68,19 @@ void run_edges(EdgesOptions o) {
   const host::DeviceEvents device_events(context, events);
   const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, o.params.windows,
                                              {o.contrast, o.contrast});
-  const host::EdgeMapResult result = host::compute_edge_map(*sensor, maps.maps, o.params);
+  host::EdgeMapResult result;
+  if (o.cpu) {
+    result = host::compute_edge_map(*sensor, maps.maps, o.params);
+  } else {
+    std::vector<float> flat;
+    for (const auto& m : maps.maps) flat.insert(flat.end(), m.begin(), m.end());
+    engine::Buffer device_maps = engine::device_buffer<float>(context, flat.size(), "edge input maps");
+    engine::upload(context, device_maps, flat);
+    host::EdgeMapBuffers buffers(context, *sensor, o.params);
+    engine::Profiler profiler;
+    result = host::EdgeMapKernels(cache).compute(device_maps, buffers, o.device.profile ? &profiler : nullptr);
+    if (o.device.profile) fmt::print("{}", profiler.report());
+  }
 
   // Per-pixel view of the patch scores: the largest score of the patches covering each pixel.
   host::ScalarMap scores(sensor->width, sensor->height, 0.0);
@@ -91,7 +105,8 @@ void register_edges(CLI::App& app) {
   command->footer(
       "Splits [t0, t1) into --windows equal event maps. Writes OUT (M in [0, 1]), OUT_raw (M_raw) and\n"
       "OUT_scores (per pixel, the largest score of the patches covering it). PNG: scaled to the maximum;\n"
-      "EXR: raw values. Parameters and their defaults: host/edges/edge_map.hpp.");
+      "EXR: raw values. Parameters and their defaults: host/edges/edge_map.hpp. GPU kernels by default\n"
+      "(shaders/edges/), tested against the CPU reference that --cpu runs.");
   command->add_option("--data", o->data, "Event data (any supported layout)")->required()->check(CLI::ExistingPath);
   command->add_option("--format", o->format, "ecd, tum-vie or replica (default: detected)");
   command->add_option("--t0", o->t0, "Start, seconds")->required();
@@ -108,6 +123,7 @@ void register_edges(CLI::App& app) {
   command->add_option("--mad-k", o->params.mad_k, "k of the mad rule")->capture_default_str();
   command->add_option("--sigma-post", o->params.sigma_post, "Smoothing of M_raw, pixels")->capture_default_str();
   command->add_option("--closing-radius", o->params.closing_radius, "Morphological closing radius")->capture_default_str();
+  command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });
 }

@@ -177,7 +177,7 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
     engine::PassScope pass(batch, "edges/scores");
     batch.barrier();
     batch.dispatch(variance_, {BufferRange(b.diffs), BufferRange(b.origins), BufferRange(b.scores)}, patch_push,
-                   engine::linear_groups(device, patches, 1));
+                   engine::linear_groups(device, patches, EDGE_PATCH_WORKGROUP_SIZE));
     batch.barrier();
     to_readback(batch, b.flags, layout.flags, 4);
     to_readback(batch, b.scores, layout.scores, size_t{patches} * 4);

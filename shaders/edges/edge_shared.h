@@ -6,8 +6,8 @@
 //   blur_rows, blur_cols   separable Gaussian, zero padding, taps[tap_offset .. + 2 radius + 1]
 //   temporal_diff          D[t - 1] = |B[t] - B[t - 1]|, t = 1..T-1
 //   check_maps             flags: bit 0 any non-zero input value, bit 1 any non-finite one
-//   patch_variance         one workgroup per patch: max over t of the population variance of
-//                          D[t] over the p x p patch (two passes in shared memory)
+//   patch_variance         one thread per patch: max over t of the population variance of
+//                          D[t] over the p x p patch (two compensated passes)
 //   raw_map                M_raw(x) = max score over the edge patches covering x (score > tau),
 //                          the covering patches found arithmetically from the origin lists
 //   normalise              v /= peak when peak > 0 (peak from engine::Reduce MaxFloat)
@@ -22,7 +22,7 @@
 #include "common/shared.h"
 
 #define EDGE_WORKGROUP_SIZE 256
-#define EDGE_PATCH_WORKGROUP_SIZE 256
+#define EDGE_PATCH_WORKGROUP_SIZE 64
 
 // blur_rows / blur_cols
 #define EDGE_BLUR_BINDING_INPUT 0

@@ -1,10 +1,10 @@
 #version 460
 // Patch score C(P) = max over t of the population variance of D[t] over the p x p patch P (see
-// edge_shared.h). One workgroup per patch; per t, two passes over the patch in shared memory:
-// the mean first, then the mean squared deviation from it (no E[x^2] - E[x]^2 cancellation).
-// Float sums of at most p^2 / 256 values per thread, then a subgroup and a workgroup sum.
+// edge_shared.h). One thread per patch, two passes per t: the mean first, then the mean squared
+// deviation from it (no E[x^2] - E[x]^2 cancellation), both as Kahan-compensated float sums so
+// that the error does not grow with p^2. A workgroup per patch with shared-memory reductions was
+// ~80x slower on lavapipe (250 ms against 3 ms at 346x260), where each barrier is costly.
 #extension GL_GOOGLE_include_directive : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "edges/edge_shared.h"
 #include "common/compute.glsl"
@@ -15,44 +15,39 @@ layout(std430, binding = EDGE_VARIANCE_BINDING_ORIGINS) readonly buffer Origins 
 layout(std430, binding = EDGE_VARIANCE_BINDING_SCORES) writeonly buffer Scores { float scores[]; };
 layout(push_constant) uniform Push { EdgePatchPush pc; };
 
-shared float partial[EDGE_PATCH_WORKGROUP_SIZE];  // one per subgroup (subgroups have >= 1 lane)
-
-// Sum of every thread's `v` over the workgroup: subgroupAdd, then the subgroup sums in order from
-// shared memory (two barriers: lavapipe pays dearly for each one); all threads get it.
-float workgroup_sum(float v) {
-  const float s = subgroupAdd(v);
-  if (subgroupElect()) partial[gl_SubgroupID] = s;
-  barrier();
-  float total = 0.0;
-  for (uint i = 0; i < gl_NumSubgroups; ++i) total += partial[i];
-  barrier();  // partial is reused by the next call
-  return total;
+// Kahan step: sum + v with the lost low-order part carried in c.
+void kahan_add(inout float sum, inout float c, float v) {
+  const float y = v - c;
+  const float t = sum + y;
+  c = (t - sum) - y;
+  sum = t;
 }
 
 void main() {
-  const uint patch_index = linear_group_id();
-  if (patch_index >= pc.columns * pc.rows) return;  // uniform per workgroup
+  const uint patch_index = linear_group_id() * EDGE_PATCH_WORKGROUP_SIZE + gl_LocalInvocationIndex;
+  if (patch_index >= pc.columns * pc.rows) return;
   const uint row = patch_index / pc.columns;
   const uint x0 = origins[patch_index - row * pc.columns];
   const uint y0 = origins[pc.columns + row];
   const uint p = pc.patch_size;
-  const uint n = p * p;
+  const float n = float(p * p);
   const uint pixels = pc.width * pc.height;
   float best = 0.0;
   for (uint t = 0; t < pc.diffs; ++t) {
-    const uint plane = t * pixels + y0 * pc.width + x0;
-    float s = 0.0;
-    for (uint k = gl_LocalInvocationIndex; k < n; k += EDGE_PATCH_WORKGROUP_SIZE)
-      s += diffs[plane + (k / p) * pc.width + k % p];
-    const float mean = workgroup_sum(s) / float(n);
-    float q = 0.0;
-    for (uint k = gl_LocalInvocationIndex; k < n; k += EDGE_PATCH_WORKGROUP_SIZE) {
-      const float d = diffs[plane + (k / p) * pc.width + k % p] - mean;
-      q += d * d;
-    }
-    // max() would drop a NaN: keep it, so that a non-finite score reaches the host check.
-    const float variance = workgroup_sum(q) / float(n);
+    const uint origin = t * pixels + y0 * pc.width + x0;
+    float s = 0.0, cs = 0.0;
+    for (uint j = 0; j < p; ++j)
+      for (uint i = 0; i < p; ++i) kahan_add(s, cs, diffs[origin + j * pc.width + i]);
+    const float mean = s / n;
+    float q = 0.0, cq = 0.0;
+    for (uint j = 0; j < p; ++j)
+      for (uint i = 0; i < p; ++i) {
+        const float d = diffs[origin + j * pc.width + i] - mean;
+        kahan_add(q, cq, d * d);
+      }
+    // max() could drop a NaN: keep it, so that a non-finite score reaches the host check.
+    const float variance = q / n;
     best = (variance > best || variance != variance) ? variance : best;
   }
-  if (gl_LocalInvocationIndex == 0) scores[patch_index] = best;
+  scores[patch_index] = best;
 }

@@ -229,31 +229,5 @@ TEST_F(EdgeMapGpu, RejectsNonFiniteAndAllZeroInput) {
   EXPECT_THROW(run_gpu(size, zeros, {}), std::invalid_argument);
 }
 
-// Timing at DAVIS346 size, T = 4 (run with --gtest_also_run_disabled_tests; `e2egs bench edges`
-// measures the same once registered): median GPU time of the three passes over 7 runs.
-TEST_F(EdgeMapGpu, DISABLED_TimePerEdgeMap346x260) {
-  MovingEdge edge;
-  edge.width = 346;
-  edge.height = 260;
-  edge.phi = 0.5;
-  edge.c0 = 80;
-  const std::vector<float> flat = flatten(edge.maps());
-  engine::Buffer input = engine::device_buffer<float>(context(), flat.size(), "test event maps");
-  engine::upload(context(), input, flat);
-  host::EdgeMapBuffers buffers(context(), {346, 260}, {});
-  const host::EdgeMapKernels kernels(pipelines());
-  engine::Profiler profiler;
-  std::vector<double> ms;
-  for (int r = -1; r < 7; ++r) {
-    profiler.clear();
-    (void)kernels.compute(engine::BufferRange(input), buffers, &profiler);
-    if (r >= 0)
-      ms.push_back(profiler.total_ms("edges/blur") + profiler.total_ms("edges/scores") + profiler.total_ms("edges/raw") + profiler.total_ms("edges/post"));
-    if (r == 6) std::printf("%s", profiler.report().c_str());
-  }
-  std::sort(ms.begin(), ms.end());
-  std::printf("edge map 346x260, T = 4: median GPU %.3f ms\n", ms[ms.size() / 2]);
-}
-
 }  // namespace
 }  // namespace e2egs::testing

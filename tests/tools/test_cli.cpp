@@ -231,6 +231,13 @@ TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
   EXPECT_FLOAT_EQ(max, 1.0f);  // normalised
   EXPECT_TRUE(std::filesystem::exists(dir / "m_raw.exr"));
   EXPECT_TRUE(std::filesystem::exists(dir / "m_scores.exr"));
+  // The GPU kernels and the CPU reference agree (tolerances of tests/edges/test_edge_map_gpu.cpp).
+  const CliRun cpu = run("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
+                         (dir / "c.exr").string());
+  ASSERT_EQ(cpu.exit_code, 0) << cpu.output;
+  const host::Image c = host::read_image(dir / "c.exr");
+  ASSERT_EQ(c.pixels.size(), m.pixels.size());
+  for (size_t i = 0; i < c.pixels.size(); ++i) ASSERT_NEAR(c.pixels[i], m.pixels[i], 1e-4) << i;
   const CliRun bad = run("edges --data " + data + " --t0 0.05 --t1 0.15 --windows 1 --out " + (dir / "x.png").string());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
