@@ -9,6 +9,7 @@
 #include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
 #include "tools/commands.hpp"
+#include "tools/event_input.hpp"
 
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
@@ -34,29 +35,19 @@ void run_accumulate(const AccumulateOptions& o) {
   using host::InputError;
   if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
   if (!(o.contrast > 0)) throw InputError(fmt::format("--contrast must be positive, got {}", o.contrast));
-  if ((o.width == 0) != (o.height == 0)) throw InputError("--width and --height go together");
   host::check_writable(o.out);
   if (!std::unique_ptr<OIIO::ImageOutput>(OIIO::ImageOutput::create(o.out.string())))
     throw InputError(fmt::format("{}: no image format for extension '{}' (use .png or .exr)", o.out.string(),
                                  o.out.extension().string()));
 
-  const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.events) : host::parse_event_format(o.format);
-  const std::filesystem::path file = host::event_file(o.events, format);
-  std::optional<host::SensorSize> sensor;
-  if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
-  else sensor = host::ecd_sensor_size(file.parent_path().empty() ? "." : file.parent_path());
-  if (!sensor)
-    throw InputError(fmt::format("{}: sensor size unknown: pass --width and --height (no frame listed in an "
-                                 "images.txt beside it)",
-                                 file.string()));
-
   const auto start = std::chrono::steady_clock::now();
-  // Only the window is read (TUM-VIE files are sliced through /ms_to_idx).
-  host::EventStream events = host::read_events(o.events, format, sensor, host::TimeWindow{o.t0, o.t1});
+  const EventInput input = read_event_window(o.events, o.format, o.width, o.height, o.t0, o.t1);
   const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const host::EventStream& events = input.events;
+  const std::optional<host::SensorSize> sensor = input.sensor;
+  const std::filesystem::path& file = input.file;
+  const host::EventFormat format = input.format;
   const size_t first = 0, last = events.size();
-  if (events.empty())
-    throw InputError(fmt::format("no events in [{}, {}) s in {}", o.t0, o.t1, file.string()));
   fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.t0, o.t1, file.string(),
              host::event_format_name(format), read_s);
 

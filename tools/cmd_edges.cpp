@@ -12,6 +12,7 @@
 #include "host/io/input_error.hpp"
 #include "tools/commands.hpp"
 #include "tools/edge_windows.hpp"
+#include "tools/event_input.hpp"
 
 #include <fmt/format.h>
 
@@ -50,18 +51,12 @@ std::filesystem::path beside(const std::filesystem::path& out, const std::string
 
 void run_edges(EdgesOptions o) {
   using host::InputError;
-  if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
   o.params.rule = o.rule == "mad" ? host::PatchThresholdRule::MedianMad : host::PatchThresholdRule::Otsu;
   for (const auto& path : {o.out, beside(o.out, "_raw"), beside(o.out, "_scores")}) host::check_writable(path);
 
-  const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.data) : host::parse_event_format(o.format);
-  const std::filesystem::path file = host::event_file(o.data, format);
-  std::optional<host::SensorSize> sensor;
-  if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
-  else sensor = host::ecd_sensor_size(file.parent_path().empty() ? "." : file.parent_path());
-  if (!sensor) throw InputError(fmt::format("{}: sensor size unknown: pass --width and --height", file.string()));
-  const host::EventStream events = host::read_events(o.data, format, sensor, host::TimeWindow{o.t0, o.t1});
-  if (events.empty()) throw InputError(fmt::format("no events in [{}, {}) s in {}", o.t0, o.t1, file.string()));
+  const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
+  const host::EventStream& events = input.events;
+  const host::SensorSize* sensor = &input.sensor;
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
