@@ -7,19 +7,15 @@
 #include <random>
 #include <stdexcept>
 
+#include "tests/camera/camera_fixtures.hpp"
+
 namespace e2egs::testing {
 namespace {
 
 using host::CameraModel;
 using host::PinholeIntrinsics;
 
-// The calibrations the brief names: ECD DAVIS240C radtan and a TUM-VIE-like kb4 event camera.
-CameraModel davis240c() {
-  return CameraModel::radtan({199.0, 199.0, 132.0, 110.0, 240, 180}, -0.368, 0.150, -0.0003, -0.0003, 0.0);
-}
-CameraModel tumvie_like() {
-  return CameraModel::equidistant({1050.0, 1050.0, 640.0, 360.0, 1280, 720}, -0.02, 0.03, -0.01, 0.002);
-}
+CameraModel tumvie_like() { return tum_vie_kb4(); }
 
 // Largest reprojection error over every pixel centre of the image: pixel -> ray -> pixel.
 double worst_pixel_round_trip(const CameraModel& camera, size_t& failures) {

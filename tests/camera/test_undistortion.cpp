@@ -5,15 +5,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tests/camera/camera_fixtures.hpp"
+
 namespace e2egs::testing {
 namespace {
 
 using host::CameraModel;
 using host::PinholeIntrinsics;
 
-CameraModel davis240c() {
-  return CameraModel::radtan({199.0, 199.0, 132.0, 110.0, 240, 180}, -0.368, 0.150, -0.0003, -0.0003, 0.0);
-}
 
 TEST(UndistortionMap, MatchesDirectComputationAtEveryPixel) {
   const CameraModel camera = davis240c();
