@@ -16,43 +16,58 @@ namespace {
 uint32_t bits_for(uint32_t values) { return std::max(1u, static_cast<uint32_t>(std::bit_width(values - 1u))); }
 }  // namespace
 
-SplatRenderer::SplatRenderer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
-                             uint32_t max_gaussians)
-    : context_(context),
-      camera_(camera),
-      max_gaussians_(max_gaussians),
-      tiles_x_((camera.width + SPLAT_TILE - 1) / SPLAT_TILE),
-      tiles_y_((camera.height + SPLAT_TILE - 1) / SPLAT_TILE),
-      scan_(cache),
-      sort_(cache),
-      project_(cache.get({"splat/project", 4, sizeof(shared::SplatCameraPush)})),
-      gather_(cache.get({"splat/gather_tile_counts", 3, sizeof(shared::SplatCameraPush)})),
-      emit_(cache.get({"splat/emit_intersections", 5, sizeof(shared::SplatCameraPush)})),
-      ranges_(cache.get({"splat/tile_ranges", 2, sizeof(shared::SplatCameraPush)})),
-      rasterize_(cache.get({"splat/rasterize", 4, sizeof(shared::SplatCameraPush)})),
+SplatFrame::SplatFrame(const engine::Context& context, const PinholeCamera& camera, uint32_t max_gaussians)
+    : context_(&context),
+      capacity_(max_gaussians),
+      plane_stride_(camera.plane_stride()),
       projected_(engine::device_buffer<shared::ProjectedGaussian>(context, max_gaussians, "splat projected")),
       depth_keys_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat depth keys")),
       depth_order_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat depth order")),
       counts_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat tile counts")),
       offsets_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat tile offsets")),
-      ranges_buffer_(engine::device_buffer<shared::TileRange>(context, size_t{tiles_x_} * tiles_y_, "splat tile ranges")),
-      image_(engine::device_buffer<float>(context, size_t{SPLAT_IMAGE_PLANES} * camera.width * camera.height,
-                                          "splat image")),
-      total_(context, 2 * sizeof(uint32_t), engine::MemoryUsage::Readback, "splat intersection total"),
-      scan_scratch_(context, max_gaussians),
-      depth_sort_scratch_(context, max_gaussians) {
+      entry_begin_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat entry begin")),
+      ranges_(engine::device_buffer<shared::TileRange>(context, size_t{camera.tiles_x()} * camera.tiles_y(),
+                                                       "splat tile ranges")),
+      image_(engine::device_buffer<float>(context, SPLAT_IMAGE_PLANES * camera.plane_stride(), "splat image")),
+      total_(context, 2 * sizeof(uint32_t), engine::MemoryUsage::Readback, "splat intersection total") {
   if (camera.width == 0 || camera.height == 0) throw engine::EngineError("splat renderer: empty image");
   reserve_intersections(std::max<uint32_t>(1u << 16, max_gaussians * 4));
 }
 
-void SplatRenderer::reserve_intersections(uint32_t count) {
+void SplatFrame::reserve_intersections(uint32_t count) {
   if (count <= intersection_capacity_) return;
   const uint32_t capacity = std::max(count, intersection_capacity_ + intersection_capacity_ / 2);
-  tile_keys_ = engine::device_buffer<uint32_t>(context_, capacity, "splat tile keys");
-  gaussian_ids_ = engine::device_buffer<uint32_t>(context_, capacity, "splat gaussian ids");
-  tile_sort_scratch_ = engine::RadixSort::Scratch(context_, capacity);
+  tile_keys_ = engine::device_buffer<uint32_t>(*context_, capacity, "splat tile keys");
+  entry_ids_ = engine::device_buffer<uint32_t>(*context_, capacity, "splat entry ids");
+  entry_gaussians_ = engine::device_buffer<uint32_t>(*context_, capacity, "splat entry gaussians");
   intersection_capacity_ = capacity;
 }
+
+BufferRange SplatFrame::intensity_plane() const {
+  const VkDeviceSize plane = plane_stride_ * sizeof(float);
+  return BufferRange(image_, SPLAT_IMAGE_INTENSITY * plane, plane);
+}
+
+BufferRange SplatFrame::alpha_plane() const {
+  const VkDeviceSize plane = plane_stride_ * sizeof(float);
+  return BufferRange(image_, SPLAT_IMAGE_ALPHA * plane, plane);
+}
+
+SplatRenderer::SplatRenderer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
+                             uint32_t max_gaussians)
+    : context_(context),
+      camera_(camera),
+      max_gaussians_(max_gaussians),
+      scan_(cache),
+      sort_(cache),
+      project_(cache.get({"splat/project", 4, sizeof(shared::SplatCameraPush)})),
+      gather_(cache.get({"splat/gather_tile_counts", 3, sizeof(shared::SplatCameraPush)})),
+      emit_(cache.get({"splat/emit_intersections", 7, sizeof(shared::SplatCameraPush)})),
+      ranges_(cache.get({"splat/tile_ranges", 2, sizeof(shared::SplatCameraPush)})),
+      rasterize_(cache.get({"splat/rasterize", 5, sizeof(shared::SplatCameraPush)})),
+      scan_scratch_(context, max_gaussians),
+      depth_sort_scratch_(context, max_gaussians),
+      frame_(context, camera, max_gaussians) {}
 
 shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint32_t count, float background) const {
   shared::SplatCameraPush p{};
@@ -60,84 +75,116 @@ shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint3
   write_pinhole(p, camera_.fx, camera_.fy, camera_.cx, camera_.cy);
   p.width = camera_.width;
   p.height = camera_.height;
-  p.tiles_x = tiles_x_;
-  p.tiles_y = tiles_y_;
+  p.tiles_x = camera_.tiles_x();
+  p.tiles_y = camera_.tiles_y();
   p.gaussian_count = count;
   p.background = background;
+  p.image_plane_stride = static_cast<uint32_t>(camera_.plane_stride());
   return p;
 }
 
-void SplatRenderer::render(const engine::Buffer& gaussians, uint32_t count, const Eigen::Isometry3d& T_cw,
-                           float background, engine::Profiler* profiler) {
-  if (count > max_gaussians_)
-    throw engine::EngineError(fmt::format("splat renderer: {} Gaussians, capacity {}", count, max_gaussians_));
-  const engine::DeviceInfo& device = context_.info();
-  const shared::SplatCameraPush p = push(T_cw, count, background);
-  const engine::Groups per_gaussian = engine::linear_groups(device, count, SPLAT_WORKGROUP_SIZE);
-
-  engine::CommandBatch batch(context_, profiler);
-  if (count > 0) {
-    {
-      engine::PassScope pass(batch, "splat project");
-      batch.dispatch(project_, {BufferRange(gaussians), BufferRange(projected_), BufferRange(depth_keys_), BufferRange(depth_order_)},
-                     p, per_gaussian);
-      batch.barrier();
-    }
-    {
-      engine::PassScope pass(batch, "splat depth sort");
-      sort_.record(batch, depth_keys_, depth_order_, count, 32, depth_sort_scratch_);
-      batch.barrier();
-    }
-    {
-      engine::PassScope pass(batch, "splat count + scan");
-      batch.dispatch(gather_, {BufferRange(projected_), BufferRange(depth_order_), BufferRange(counts_)}, p, per_gaussian);
-      batch.barrier();
-      scan_.record(batch, counts_, offsets_, count, scan_scratch_);
-      batch.barrier();
-      const VkDeviceSize last = VkDeviceSize{count - 1} * sizeof(uint32_t);
-      batch.copy(BufferRange(offsets_, last, 4), BufferRange(total_, 0, 4));
-      batch.copy(BufferRange(counts_, last, 4), BufferRange(total_, 4, 4));
-    }
-    batch.submit_and_wait();
-    total_.invalidate_mapped();
-    uint32_t words[2];
-    std::memcpy(words, total_.mapped(), sizeof words);
-    intersections_ = words[0] + words[1];
-  } else {
-    intersections_ = 0;
-  }
-  reserve_intersections(intersections_);
-
-  batch.fill(BufferRange(ranges_buffer_), 0);
-  batch.barrier();
-  if (intersections_ > 0) {
-    engine::PassScope pass(batch, "splat emit + tile sort");
-    batch.dispatch(emit_,
-                   {BufferRange(projected_), BufferRange(depth_order_), BufferRange(offsets_), BufferRange(tile_keys_),
-                    BufferRange(gaussian_ids_)},
+void SplatRenderer::record_project(engine::CommandBatch& batch, SplatFrame& frame, const engine::Buffer& gaussians,
+                                   uint32_t count, const Eigen::Isometry3d& T_cw, float background) const {
+  if (count > max_gaussians_ || count > frame.capacity_)
+    throw engine::EngineError(fmt::format("splat renderer: {} Gaussians, capacity {} (frame {})", count, max_gaussians_,
+                                          frame.capacity_));
+  frame.gaussian_count_ = count;
+  frame.T_cw_ = T_cw;
+  frame.push_ = push(T_cw, count, background);
+  if (count == 0) return;
+  const shared::SplatCameraPush& p = frame.push_;
+  const engine::Groups per_gaussian = engine::linear_groups(context_.info(), count, SPLAT_WORKGROUP_SIZE);
+  {
+    engine::PassScope pass(batch, "splat project");
+    batch.dispatch(project_,
+                   {BufferRange(gaussians), BufferRange(frame.projected_), BufferRange(frame.depth_keys_),
+                    BufferRange(frame.depth_order_)},
                    p, per_gaussian);
     batch.barrier();
-    sort_.record(batch, tile_keys_, gaussian_ids_, intersections_, bits_for(tiles_x_ * tiles_y_), tile_sort_scratch_);
+  }
+  {
+    engine::PassScope pass(batch, "splat depth sort");
+    sort_.record(batch, frame.depth_keys_, frame.depth_order_, count, 32, depth_sort_scratch_);
+    batch.barrier();
+  }
+  {
+    engine::PassScope pass(batch, "splat count + scan");
+    batch.dispatch(gather_, {BufferRange(frame.projected_), BufferRange(frame.depth_order_), BufferRange(frame.counts_)},
+                   p, per_gaussian);
+    batch.barrier();
+    scan_.record(batch, frame.counts_, frame.offsets_, count, scan_scratch_);
+    batch.barrier();
+    const VkDeviceSize last = VkDeviceSize{count - 1} * sizeof(uint32_t);
+    batch.copy(BufferRange(frame.offsets_, last, 4), BufferRange(frame.total_, 0, 4));
+    batch.copy(BufferRange(frame.counts_, last, 4), BufferRange(frame.total_, 4, 4));
+    batch.barrier();
+  }
+}
+
+void SplatRenderer::finish_project(SplatFrame& frame) {
+  if (frame.gaussian_count_ == 0) {
+    frame.intersections_ = 0;
+    return;
+  }
+  frame.total_.invalidate_mapped();
+  uint32_t words[2];
+  std::memcpy(words, frame.total_.mapped(), sizeof words);
+  frame.intersections_ = words[0] + words[1];
+  frame.reserve_intersections(frame.intersections_);
+  if (frame.intersections_ > tile_sort_capacity_) {
+    tile_sort_capacity_ = std::max(frame.intersections_, tile_sort_capacity_ + tile_sort_capacity_ / 2);
+    tile_sort_scratch_ = engine::RadixSort::Scratch(context_, tile_sort_capacity_);
+  }
+}
+
+void SplatRenderer::record_rasterize(engine::CommandBatch& batch, SplatFrame& frame) {
+  const shared::SplatCameraPush& p = frame.push_;
+  batch.fill(BufferRange(frame.ranges_), 0);
+  batch.barrier();
+  if (frame.intersections_ > 0) {
+    engine::PassScope pass(batch, "splat emit + tile sort");
+    const engine::Groups per_gaussian = engine::linear_groups(context_.info(), frame.gaussian_count_, SPLAT_WORKGROUP_SIZE);
+    batch.dispatch(emit_,
+                   {BufferRange(frame.projected_), BufferRange(frame.depth_order_), BufferRange(frame.offsets_),
+                    BufferRange(frame.tile_keys_), BufferRange(frame.entry_ids_), BufferRange(frame.entry_gaussians_),
+                    BufferRange(frame.entry_begin_)},
+                   p, per_gaussian);
+    batch.barrier();
+    sort_.record(batch, frame.tile_keys_, frame.entry_ids_, frame.intersections_,
+                 bits_for(camera_.tiles_x() * camera_.tiles_y()), tile_sort_scratch_);
     batch.barrier();
     shared::SplatCameraPush ranges_push = p;
-    ranges_push.gaussian_count = intersections_;
-    batch.dispatch(ranges_, {BufferRange(tile_keys_), BufferRange(ranges_buffer_)}, ranges_push,
-                   engine::linear_groups(device, intersections_, SPLAT_WORKGROUP_SIZE));
+    ranges_push.gaussian_count = frame.intersections_;
+    batch.dispatch(ranges_, {BufferRange(frame.tile_keys_), BufferRange(frame.ranges_)}, ranges_push,
+                   engine::linear_groups(context_.info(), frame.intersections_, SPLAT_WORKGROUP_SIZE));
     batch.barrier();
   }
   {
     engine::PassScope pass(batch, "splat rasterize");
     batch.dispatch(rasterize_,
-                   {BufferRange(projected_), BufferRange(ranges_buffer_), BufferRange(gaussian_ids_), BufferRange(image_)}, p,
-                   engine::Groups{tiles_x_, tiles_y_, 1});
+                   {BufferRange(frame.projected_), BufferRange(frame.ranges_), BufferRange(frame.entry_ids_),
+                    BufferRange(frame.entry_gaussians_), BufferRange(frame.image_)},
+                   p, engine::Groups{camera_.tiles_x(), camera_.tiles_y(), 1});
+    batch.barrier();
   }
+}
+
+void SplatRenderer::render(SplatFrame& frame, const engine::Buffer& gaussians, uint32_t count,
+                           const Eigen::Isometry3d& T_cw, float background, engine::Profiler* profiler) {
+  engine::CommandBatch batch(context_, profiler);
+  record_project(batch, frame, gaussians, count, T_cw, background);
+  if (count > 0) batch.submit_and_wait();
+  finish_project(frame);
+  record_rasterize(batch, frame);
   batch.submit_and_wait();
 }
 
-SplatImages SplatRenderer::download_images() const {
-  const size_t pixels = size_t{camera_.width} * camera_.height;
-  const std::vector<float> all = engine::download<float>(context_, image_, SPLAT_IMAGE_PLANES * pixels);
-  auto plane = [&](size_t k) { return std::vector<float>(all.begin() + k * pixels, all.begin() + (k + 1) * pixels); };
+SplatImages SplatRenderer::download_images(const SplatFrame& frame) const {
+  const size_t pixels = camera_.pixels(), stride = camera_.plane_stride();
+  const std::vector<float> all = engine::download<float>(context_, frame.image(), SPLAT_IMAGE_PLANES * stride);
+  auto plane = [&](size_t k) {
+    return std::vector<float>(all.begin() + k * stride, all.begin() + k * stride + pixels);
+  };
   SplatImages out;
   out.width = camera_.width;
   out.height = camera_.height;
@@ -149,8 +196,8 @@ SplatImages SplatRenderer::download_images() const {
   return out;
 }
 
-std::vector<shared::ProjectedGaussian> SplatRenderer::download_projected(uint32_t count) const {
-  return engine::download<shared::ProjectedGaussian>(context_, projected_, count);
+std::vector<shared::ProjectedGaussian> SplatRenderer::download_projected(const SplatFrame& frame, uint32_t count) const {
+  return engine::download<shared::ProjectedGaussian>(context_, frame.projected(), count);
 }
 
 }  // namespace e2egs::host

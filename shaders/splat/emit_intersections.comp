@@ -1,6 +1,8 @@
 #version 460
-// One (tile id, Gaussian id) pair per tile a Gaussian touches, written in depth order so that a
-// stable sort by tile id leaves every tile's list front to back.
+// One entry per tile a Gaussian touches, written in depth order so that a stable sort by tile id
+// leaves every tile's list front to back. The sort carries the entry's emission index, not the
+// Gaussian id: the backward pass stores gradients per emission index, where each Gaussian's
+// entries are contiguous.
 #extension GL_GOOGLE_include_directive : require
 
 #include "splat/splat_shared.h"
@@ -11,7 +13,9 @@ layout(std430, binding = SPLAT_EMIT_BINDING_PROJECTED) readonly buffer Projected
 layout(std430, binding = SPLAT_EMIT_BINDING_DEPTH_ORDER) readonly buffer DepthOrder { uint depth_order[]; };
 layout(std430, binding = SPLAT_EMIT_BINDING_OFFSETS) readonly buffer Offsets { uint offsets[]; };
 layout(std430, binding = SPLAT_EMIT_BINDING_TILE_KEYS) writeonly buffer TileKeys { uint tile_keys[]; };
-layout(std430, binding = SPLAT_EMIT_BINDING_GAUSSIAN_IDS) writeonly buffer GaussianIds { uint gaussian_ids[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_ENTRY_IDS) writeonly buffer EntryIds { uint entry_ids[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_ENTRY_GAUSSIANS) writeonly buffer EntryGaussians { uint entry_gaussians[]; };
+layout(std430, binding = SPLAT_EMIT_BINDING_ENTRY_BEGIN) writeonly buffer EntryBegin { uint entry_begin[]; };
 layout(push_constant) uniform Push { SplatCameraPush pc; };
 
 void main() {
@@ -19,6 +23,7 @@ void main() {
   if (j >= pc.gaussian_count) return;
   const uint id = depth_order[j];
   const ProjectedGaussian g = projected[id];
+  entry_begin[id] = offsets[j];
   if (g.tiles_touched == 0u) return;
   // The same rectangle as project.comp computed.
   const vec2 mean = vec2(g.mean_x, g.mean_y);
@@ -29,7 +34,8 @@ void main() {
   for (int ty = tile_min.y; ty < tile_max.y; ++ty)
     for (int tx = tile_min.x; tx < tile_max.x; ++tx) {
       tile_keys[slot] = uint(ty) * pc.tiles_x + uint(tx);
-      gaussian_ids[slot] = id;
+      entry_ids[slot] = slot;
+      entry_gaussians[slot] = id;
       ++slot;
     }
 }

@@ -4,6 +4,7 @@
 
 #include "splat/splat_shared.h"
 #include "common/compute.glsl"
+#include "splat/gaussian_math.glsl"
 
 layout(local_size_x = SPLAT_WORKGROUP_SIZE) in;
 layout(std430, binding = SPLAT_PROJECT_BINDING_GAUSSIANS) readonly buffer Gaussians { GaussianParams gaussians[]; };
@@ -11,13 +12,6 @@ layout(std430, binding = SPLAT_PROJECT_BINDING_PROJECTED) writeonly buffer Proje
 layout(std430, binding = SPLAT_PROJECT_BINDING_DEPTH_KEYS) writeonly buffer DepthKeys { uint depth_keys[]; };
 layout(std430, binding = SPLAT_PROJECT_BINDING_DEPTH_ORDER) writeonly buffer DepthOrder { uint depth_order[]; };
 layout(push_constant) uniform Push { SplatCameraPush pc; };
-
-mat3 rotation_from_quaternion(vec4 q) {  // q = (w, x, y, z), normalised
-  const float w = q.x, x = q.y, y = q.z, z = q.w;
-  return transpose(mat3(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)));
-}
 
 void cull(uint i) {
   projected[i] = ProjectedGaussian(0, 0, 0, 0, 0, 0, 0, 0, 0u, 0u, uint[2](0u, 0u));
@@ -29,9 +23,8 @@ void main() {
   if (i >= pc.gaussian_count) return;
   depth_order[i] = i;
   const GaussianParams g = gaussians[i];
-  const mat3 r_cw = transpose(mat3(pc.rotation[0], pc.rotation[1], pc.rotation[2], pc.rotation[3], pc.rotation[4],
-                                   pc.rotation[5], pc.rotation[6], pc.rotation[7], pc.rotation[8]));
-  const vec3 p = r_cw * vec3(g.mean_x, g.mean_y, g.mean_z) + vec3(pc.translation[0], pc.translation[1], pc.translation[2]);
+  const mat3 r_cw = camera_rotation(pc);
+  const vec3 p = r_cw * vec3(g.mean_x, g.mean_y, g.mean_z) + camera_translation(pc);
   const vec4 q = vec4(g.rot_w, g.rot_x, g.rot_y, g.rot_z);
   const float q_norm = length(q);
   // NaN compares false: a non-finite Gaussian fails these tests and is culled.
@@ -45,10 +38,9 @@ void main() {
   const mat3 m = r_cw * rotation * mat3(scale.x, 0, 0, 0, scale.y, 0, 0, 0, scale.z);
   const mat3 cov_camera = m * transpose(m);
 
-  const float lim_x = SPLAT_TANGENT_CLAMP * max(pc.cx + 0.5, float(pc.width) - 0.5 - pc.cx) / pc.fx;
-  const float lim_y = SPLAT_TANGENT_CLAMP * max(pc.cy + 0.5, float(pc.height) - 0.5 - pc.cy) / pc.fy;
-  const float tx = clamp(p.x / p.z, -lim_x, lim_x) * p.z;
-  const float ty = clamp(p.y / p.z, -lim_y, lim_y) * p.z;
+  const vec2 lim = tangent_limits(pc);
+  const float tx = clamp(p.x / p.z, -lim.x, lim.x) * p.z;
+  const float ty = clamp(p.y / p.z, -lim.y, lim.y) * p.z;
   const float inv_z = 1.0 / p.z;
   // J as a 3x2 (columns are rows of J) keeps the product small.
   const mat3x2 jacobian = mat3x2(pc.fx * inv_z, 0.0, 0.0, pc.fy * inv_z, -pc.fx * tx * inv_z * inv_z,

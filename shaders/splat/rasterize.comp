@@ -8,7 +8,8 @@
 layout(local_size_x = SPLAT_TILE, local_size_y = SPLAT_TILE) in;
 layout(std430, binding = SPLAT_RASTER_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RASTER_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
-layout(std430, binding = SPLAT_RASTER_BINDING_GAUSSIAN_IDS) readonly buffer GaussianIds { uint gaussian_ids[]; };
+layout(std430, binding = SPLAT_RASTER_BINDING_ENTRY_IDS) readonly buffer EntryIds { uint entry_ids[]; };
+layout(std430, binding = SPLAT_RASTER_BINDING_ENTRY_GAUSSIANS) readonly buffer EntryGaussians { uint entry_gaussians[]; };
 layout(std430, binding = SPLAT_RASTER_BINDING_IMAGE) writeonly buffer Image { float image[]; };
 layout(push_constant) uniform Push { SplatCameraPush pc; };
 
@@ -32,7 +33,7 @@ void main() {
     if (done) atomicAdd(s_done_count, 1u);
     const uint k = base + gl_LocalInvocationIndex;
     if (k < range.end) {
-      const ProjectedGaussian g = projected[gaussian_ids[k]];
+      const ProjectedGaussian g = projected[entry_gaussians[entry_ids[k]]];
       s_mean_opacity_depth[gl_LocalInvocationIndex] = vec4(g.mean_x, g.mean_y, g.opacity, g.depth);
       s_conic_intensity[gl_LocalInvocationIndex] = vec4(g.conic_a, g.conic_b, g.conic_c, g.intensity);
     }
@@ -59,7 +60,7 @@ void main() {
     }
   }
   if (!inside) return;
-  const uint pixels = pc.width * pc.height;
+  const uint pixels = pc.image_plane_stride;
   const uint index = pixel.y * pc.width + pixel.x;
   image[SPLAT_IMAGE_INTENSITY * pixels + index] = intensity + transmittance * pc.background;
   image[SPLAT_IMAGE_ALPHA * pixels + index] = 1.0 - transmittance;

@@ -6,9 +6,17 @@
 // alpha >= 1/255, alpha <= 0.99 and termination before T falls below 1e-4.
 //
 // Pipeline: project (per Gaussian: 2D mean, conic, radius, tile count, depth key) -> radix sort of
-// Gaussians by depth -> gather tile counts in depth order -> scan -> emit one (tile, Gaussian)
-// pair per touched tile, in depth order -> stable radix sort by tile id (only ceil(log2 tiles)
-// bits) -> tile ranges -> rasterise each 16x16 tile from shared-memory batches.
+// Gaussians by depth -> gather tile counts in depth order -> scan -> emit one entry per touched
+// tile, in depth order (entry e: tile key, Gaussian id, and e itself as the sort payload) ->
+// stable radix sort by tile id (only ceil(log2 tiles) bits) -> tile ranges -> rasterise each
+// 16x16 tile from shared-memory batches.
+//
+// Backward (splat_backward_shared.h): the rasteriser's VJP walks each tile back to front and
+// reduces every entry's gradient over the tile's pixels; the projection's VJP turns the
+// per-Gaussian 2D gradients into parameter and camera-pose gradients. A Gaussian's entries are
+// contiguous in emission order ([entry_begin, entry_begin + tiles_touched)), which is why the sort
+// payload is the emission index: per-entry gradients can then be summed per Gaussian in a fixed
+// order, without float atomics.
 
 #include "common/shared.h"
 
@@ -38,15 +46,18 @@
 #define SPLAT_EMIT_BINDING_DEPTH_ORDER 1
 #define SPLAT_EMIT_BINDING_OFFSETS 2
 #define SPLAT_EMIT_BINDING_TILE_KEYS 3
-#define SPLAT_EMIT_BINDING_GAUSSIAN_IDS 4
+#define SPLAT_EMIT_BINDING_ENTRY_IDS 4        // sort payload: the emission index
+#define SPLAT_EMIT_BINDING_ENTRY_GAUSSIANS 5  // Gaussian of each emission index
+#define SPLAT_EMIT_BINDING_ENTRY_BEGIN 6      // first emission index of each Gaussian
 // tile_ranges
 #define SPLAT_RANGES_BINDING_TILE_KEYS 0
 #define SPLAT_RANGES_BINDING_RANGES 1
 // rasterize
 #define SPLAT_RASTER_BINDING_PROJECTED 0
 #define SPLAT_RASTER_BINDING_RANGES 1
-#define SPLAT_RASTER_BINDING_GAUSSIAN_IDS 2
-#define SPLAT_RASTER_BINDING_IMAGE 3
+#define SPLAT_RASTER_BINDING_ENTRY_IDS 2
+#define SPLAT_RASTER_BINDING_ENTRY_GAUSSIANS 3
+#define SPLAT_RASTER_BINDING_IMAGE 4
 
 // Depth key of culled Gaussians: sorts after every visible one (positive floats order as uints).
 #define SPLAT_CULLED_DEPTH_KEY 0xFFFFFFFFu
@@ -80,7 +91,8 @@ struct SplatCameraPush {
   uint tiles_x, tiles_y;
   uint gaussian_count;
   float background;
-  uint reserved[2];
+  uint image_plane_stride;  // floats between image planes: pixels rounded up to SPLAT_PLANE_ALIGNMENT
+  uint reserved;
 };
 
 struct TileRange {
@@ -88,13 +100,16 @@ struct TileRange {
   uint end;
 };
 
-// Per-pixel outputs, one plane each: image[plane * pixels + pixel].
+// Per-pixel outputs, one plane each: image[plane * image_plane_stride + pixel]. Planes start at
+// multiples of 256 bytes, the largest minStorageBufferOffsetAlignment Vulkan allows, so that each
+// plane can be bound on its own (the loss reads the intensity and alpha planes).
 #define SPLAT_IMAGE_INTENSITY 0
 #define SPLAT_IMAGE_ALPHA 1
 #define SPLAT_IMAGE_DEPTH 2          // sum of z alpha T (divide by alpha for the expected depth)
 #define SPLAT_IMAGE_TRANSMITTANCE 3  // final T
 #define SPLAT_IMAGE_LAST 4           // one past the last range entry used (uint bits), for backward
 #define SPLAT_IMAGE_PLANES 5
+#define SPLAT_PLANE_ALIGNMENT 64  // floats
 SHARED_END
 SHARED_CHECK_SIZE(GaussianParams, 48);
 SHARED_CHECK_SIZE(ProjectedGaussian, 48);

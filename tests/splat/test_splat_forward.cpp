@@ -4,6 +4,7 @@
 #include "host/gpu/splat_renderer.hpp"
 #include "tests/gpu_test.hpp"
 #include "tests/reference/splat_reference.hpp"
+#include "tests/splat/gpu_scene.hpp"
 
 #include <cmath>
 #include <limits>
@@ -16,15 +17,6 @@ struct Case {
   int width, height;
   int count;
 };
-
-std::vector<shared::GaussianParams> to_gpu(const std::vector<reference::Gaussian>& scene) {
-  std::vector<shared::GaussianParams> out;
-  for (const auto& g : scene)
-    out.push_back({float(g.mean.x()), float(g.mean.y()), float(g.mean.z()), float(g.log_scale.x()),
-                   float(g.log_scale.y()), float(g.log_scale.z()), float(g.rotation[0]), float(g.rotation[1]),
-                   float(g.rotation[2]), float(g.rotation[3]), float(g.opacity_logit), float(g.f_dc)});
-  return out;
-}
 
 // Random scenes with what breaks renderers: Gaussians behind the camera and at the near plane,
 // straddling and beyond the image border, degenerate (needle-thin, huge), heavily overlapping,

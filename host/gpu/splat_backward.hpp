@@ -1,0 +1,68 @@
+#pragma once
+// The backward (VJP) of one render (shaders/splat/*_backward*, conventions in
+// splat_backward_shared.h): from per-pixel gradients of a SplatFrame's intensity (and optionally
+// alpha and depth) to
+//   - gradients of every GaussianParams field, ADDED to a gradient buffer of that layout (so that
+//     the renders of an iteration accumulate; the caller zero-fills it once per step),
+//   - the screen-space mean gradient per Gaussian (2 floats, written; densification reads it),
+//   - the camera-pose gradient of the render, a 6-vector [rho; theta] for the left perturbation
+//     T_cw <- Exp(delta) T_cw (written).
+
+#include "engine/commands.hpp"
+#include "engine/pipeline.hpp"
+#include "host/gpu/splat_renderer.hpp"
+#include "shaders/splat/splat_backward_shared.h"
+
+namespace e2egs::host {
+
+enum class GradientAccumulation {
+  // Per-entry gradient slots summed per Gaussian in a fixed order: bit-reproducible, no atomics,
+  // 32 bytes per tile intersection of scratch. The default.
+  EntrySlots,
+  // Float atomic add into per-Gaussian accumulators (faster where atomics are cheap; the order of
+  // additions, so the last bits, vary between runs). Needs shaderBufferFloat32AtomicAdd.
+  FloatAtomics,
+  // The same accumulators through a compare-and-swap loop, for devices without float atomics.
+  CompareAndSwap,
+};
+// FloatAtomics where the device has them, CompareAndSwap otherwise.
+GradientAccumulation atomic_accumulation(const engine::Context& context);
+const char* to_string(GradientAccumulation accumulation);
+
+struct SplatBackwardTargets {
+  engine::BufferRange param_gradients;   // GaussianParams layout, accumulated
+  engine::BufferRange mean2d_gradients;  // 2 floats per Gaussian, written
+  const engine::Buffer* pose_gradients = nullptr;  // 6 floats written at float index pose_offset
+  uint32_t pose_offset = 0;                          // (a float index: binding offsets must be aligned)
+};
+
+class SplatBackward {
+ public:
+  SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
+                GradientAccumulation accumulation = GradientAccumulation::EntrySlots);
+
+  GradientAccumulation accumulation() const noexcept { return accumulation_; }
+
+  // Grows the scratch for `frame`'s intersections. Call it between submits, never while a
+  // recorded batch still uses the scratch.
+  void reserve(const SplatFrame& frame);
+
+  // Records the backward of `frame` (which must have been rendered from `gaussians`, and
+  // reserve()d). pixel_gradients holds the dL/dintensity plane, followed by the dL/dalpha and
+  // dL/ddepth planes (camera plane_stride() floats apart) when their SPLAT_PIXEL_GRADIENT_* bits
+  // are set in `planes`.
+  void record(engine::CommandBatch& batch, const SplatFrame& frame, const engine::Buffer& gaussians,
+              const engine::BufferRange& pixel_gradients, uint32_t planes, const SplatBackwardTargets& targets);
+
+ private:
+  const engine::Context& context_;
+  uint32_t max_gaussians_;
+  GradientAccumulation accumulation_;
+  const engine::ComputePipeline& rasterize_backward_;
+  const engine::ComputePipeline& project_backward_;
+  const engine::ComputePipeline& pose_reduce_;
+  engine::Buffer gradients_2d_, pose_terms_;
+  uint32_t gradient_slots_ = 0;
+};
+
+}  // namespace e2egs::host

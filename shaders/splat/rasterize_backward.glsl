@@ -1,0 +1,160 @@
+// VJP of rasterize.comp, shared by the three accumulation variants (splat_backward_shared.h).
+// The including file defines exactly one of SPLAT_ACCUMULATE_SLOTS, SPLAT_ACCUMULATE_ATOMIC,
+// SPLAT_ACCUMULATE_CAS.
+//
+// Per pixel, walking back to front with S_I, S_D the contributions of everything behind entry k
+// (the background included in S_I):
+//   dI/dalpha_k = c_k T_k - S_I / (1 - alpha_k),  dD/dalpha_k = z_k T_k - S_D / (1 - alpha_k),
+//   dA/dalpha_k = T_final / (1 - alpha_k),         dI/dc_k = dD/dz_k = alpha_k T_k,
+// then alpha = opacity exp(power) (no gradient where alpha is clamped at 0.99) and
+// power = -0.5 (a dx^2 + c dy^2) - b dx dy, d = pixel - mean.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#ifdef SPLAT_ACCUMULATE_ATOMIC
+#extension GL_EXT_shader_atomic_float : require
+#endif
+
+#include "splat/splat_backward_shared.h"
+
+layout(local_size_x = SPLAT_TILE, local_size_y = SPLAT_TILE) in;
+// Subgroups per workgroup (256 / subgroup size), sizing the partial sums in shared memory.
+layout(constant_id = 0) const uint MAX_SUBGROUPS = 32;
+
+layout(std430, binding = SPLAT_RBWD_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
+layout(std430, binding = SPLAT_RBWD_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
+layout(std430, binding = SPLAT_RBWD_BINDING_ENTRY_IDS) readonly buffer EntryIds { uint entry_ids[]; };
+layout(std430, binding = SPLAT_RBWD_BINDING_ENTRY_GAUSSIANS) readonly buffer EntryGaussians { uint entry_gaussians[]; };
+layout(std430, binding = SPLAT_RBWD_BINDING_IMAGE) readonly buffer Image { float image[]; };
+layout(std430, binding = SPLAT_RBWD_BINDING_PIXEL_GRADIENTS) readonly buffer PixelGradients { float pixel_gradients[]; };
+#if defined(SPLAT_ACCUMULATE_CAS)
+layout(std430, binding = SPLAT_RBWD_BINDING_GRADIENTS) buffer Gradients { uint gradient_bits[]; };
+#else
+layout(std430, binding = SPLAT_RBWD_BINDING_GRADIENTS) buffer Gradients { float gradients[]; };
+#endif
+layout(push_constant) uniform Push { SplatBackwardPush pc; };
+
+shared vec4 s_mean_opacity_depth[SPLAT_TILE_PIXELS];
+shared vec4 s_conic_intensity[SPLAT_TILE_PIXELS];
+shared uint s_target[SPLAT_TILE_PIXELS];  // entry slot or Gaussian id, by variant
+shared float s_partial[MAX_SUBGROUPS * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS];
+shared uint s_tile_last;
+
+void store(uint target, uint component, float value) {
+#if defined(SPLAT_ACCUMULATE_SLOTS)
+  gradients[target * SPLAT_GRAD2D_FLOATS + component] = value;
+#elif defined(SPLAT_ACCUMULATE_ATOMIC)
+  if (value != 0.0) atomicAdd(gradients[target * SPLAT_GRAD2D_FLOATS + component], value);
+#else
+  if (value == 0.0) return;
+  const uint index = target * SPLAT_GRAD2D_FLOATS + component;
+  uint expected = gradient_bits[index];
+  while (true) {
+    const uint seen = atomicCompSwap(gradient_bits[index], expected, floatBitsToUint(uintBitsToFloat(expected) + value));
+    if (seen == expected) break;
+    expected = seen;
+  }
+#endif
+}
+
+void main() {
+  const uvec2 pixel = gl_GlobalInvocationID.xy;
+  const uint tile = gl_WorkGroupID.y * pc.camera.tiles_x + gl_WorkGroupID.x;
+  const bool inside = pixel.x < pc.camera.width && pixel.y < pc.camera.height;
+  const TileRange range = ranges[tile];
+  const vec2 p = vec2(pixel);
+  const uint pixels = pc.camera.image_plane_stride;
+  const uint index = pixel.y * pc.camera.width + pixel.x;
+
+  float T = 1.0, g_intensity = 0.0, g_alpha = 0.0, g_depth = 0.0;
+  uint last = range.begin;
+  if (inside) {
+    T = image[SPLAT_IMAGE_TRANSMITTANCE * pixels + index];
+    last = floatBitsToUint(image[SPLAT_IMAGE_LAST * pixels + index]);
+    g_intensity = pixel_gradients[index];
+    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_ALPHA) != 0u) g_alpha = pixel_gradients[pixels + index];
+    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_DEPTH) != 0u) g_depth = pixel_gradients[2u * pixels + index];
+  }
+  const float T_final = T;
+  float S_I = T_final * pc.camera.background, S_D = 0.0;
+
+  if (gl_LocalInvocationIndex == 0) s_tile_last = range.begin;
+  barrier();
+  atomicMax(s_tile_last, last);
+  barrier();
+  const uint tile_last = s_tile_last;
+
+  for (uint end = tile_last; end > range.begin;) {
+    const uint batch = min(uint(SPLAT_TILE_PIXELS), end - range.begin);
+    barrier();  // the previous batch's reads are done
+    if (gl_LocalInvocationIndex < batch) {
+      const uint k = end - 1u - gl_LocalInvocationIndex;  // slot 0 holds the backmost entry
+      const uint entry = entry_ids[k];
+      const uint id = entry_gaussians[entry];
+      const ProjectedGaussian g = projected[id];
+      s_mean_opacity_depth[gl_LocalInvocationIndex] = vec4(g.mean_x, g.mean_y, g.opacity, g.depth);
+      s_conic_intensity[gl_LocalInvocationIndex] = vec4(g.conic_a, g.conic_b, g.conic_c, g.intensity);
+#if defined(SPLAT_ACCUMULATE_SLOTS)
+      s_target[gl_LocalInvocationIndex] = entry;
+#else
+      s_target[gl_LocalInvocationIndex] = id;
+#endif
+    }
+    barrier();
+
+    for (uint chunk = 0; chunk < batch; chunk += SPLAT_BACKWARD_CHUNK) {
+      for (uint j = 0; j < SPLAT_BACKWARD_CHUNK; ++j) {  // uniform: every invocation reaches the sums
+        const uint n = chunk + j;
+        float grad[SPLAT_GRAD2D_FLOATS] = float[](0, 0, 0, 0, 0, 0, 0, 0);
+        if (n < batch && end - 1u - n < last) {
+          const vec4 mod = s_mean_opacity_depth[n];
+          const vec4 ci = s_conic_intensity[n];
+          const vec2 d = p - mod.xy;
+          const float power = -0.5 * (ci.x * d.x * d.x + ci.z * d.y * d.y) - ci.y * d.x * d.y;
+          const float falloff = exp(power);
+          const float raw_alpha = mod.z * falloff;
+          const float alpha = min(float(SPLAT_MAX_ALPHA), raw_alpha);
+          if (power <= 0.0 && alpha >= float(SPLAT_MIN_ALPHA)) {
+            const float keep = 1.0 - alpha;
+            const float T_k = T / keep;
+            const float weight = alpha * T_k;
+            grad[SPLAT_GRAD2D_INTENSITY] = g_intensity * weight;
+            grad[SPLAT_GRAD2D_DEPTH] = g_depth * weight;
+            const float dL_dalpha = g_intensity * (ci.w * T_k - S_I / keep) + g_depth * (mod.w * T_k - S_D / keep) +
+                                    g_alpha * T_final / keep;
+            S_I += ci.w * weight;
+            S_D += mod.w * weight;
+            T = T_k;
+            if (raw_alpha < float(SPLAT_MAX_ALPHA)) {
+              grad[SPLAT_GRAD2D_OPACITY] = dL_dalpha * falloff;
+              const float dL_dpower = dL_dalpha * raw_alpha;
+              grad[SPLAT_GRAD2D_MEAN_X] = dL_dpower * (ci.x * d.x + ci.y * d.y);
+              grad[SPLAT_GRAD2D_MEAN_Y] = dL_dpower * (ci.y * d.x + ci.z * d.y);
+              grad[SPLAT_GRAD2D_CONIC_A] = -0.5 * dL_dpower * d.x * d.x;
+              grad[SPLAT_GRAD2D_CONIC_B] = -dL_dpower * d.x * d.y;
+              grad[SPLAT_GRAD2D_CONIC_C] = -0.5 * dL_dpower * d.y * d.y;
+            }
+          }
+        }
+        for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
+          const float sum = subgroupAdd(grad[c]);
+          if (subgroupElect())
+            s_partial[(gl_SubgroupID * SPLAT_BACKWARD_CHUNK + j) * SPLAT_GRAD2D_FLOATS + c] = sum;
+        }
+      }
+      barrier();
+      // Fixed-order sum over subgroups: the result does not depend on scheduling.
+      const uint slot = gl_LocalInvocationIndex;
+      if (slot < SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS) {
+        const uint j = slot / SPLAT_GRAD2D_FLOATS, c = slot % SPLAT_GRAD2D_FLOATS;
+        if (chunk + j < batch) {
+          float sum = 0.0;
+          for (uint s = 0; s < gl_NumSubgroups; ++s) sum += s_partial[s * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS + slot];
+          store(s_target[chunk + j], c, sum);
+        }
+      }
+      barrier();
+    }
+    end -= batch;
+  }
+}
