@@ -1,0 +1,44 @@
+#pragma once
+// Adam for camera poses on SE(3), on the host in double precision (a few knots, 6 numbers each):
+// the moments live in the tangent space of the left perturbation, and a step applies
+// T <- Exp(-lr m_hat / (sqrt(v_hat) + eps)) T. Rotation (rad) and translation (scene units) share
+// the learning rate, as in IncEventGS.
+
+#include "host/geometry/se3.hpp"
+
+#include <Eigen/Geometry>
+
+#include <vector>
+
+namespace e2egs::host {
+
+struct PoseAdamSettings {
+  double learning_rate = 1e-4;
+  double beta1 = 0.9, beta2 = 0.999;
+  double epsilon = 1e-8;
+};
+
+class PoseAdam {
+ public:
+  explicit PoseAdam(PoseAdamSettings settings = {}) : settings_(settings) {}
+
+  // One step for pose `k` (state is created on first use). A non-finite gradient is skipped and
+  // reported by returning false.
+  bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T, double learning_rate);
+  bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T) {
+    return step(k, gradient, T, settings_.learning_rate);
+  }
+  // Forgets the moments of pose k (a re-seeded knot starts fresh).
+  void reset(size_t k);
+  const PoseAdamSettings& settings() const noexcept { return settings_; }
+
+ private:
+  struct State {
+    Vector6d m = Vector6d::Zero(), v = Vector6d::Zero();
+    int steps = 0;
+  };
+  PoseAdamSettings settings_;
+  std::vector<State> states_;
+};
+
+}  // namespace e2egs::host

@@ -1,0 +1,44 @@
+// Adam on SE(3) poses: converges on a pose-alignment objective and skips non-finite gradients.
+
+#include "host/train/pose_adam.hpp"
+#include "tests/reference/reference_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace e2egs::testing {
+namespace {
+
+TEST(PoseAdam, ConvergesFromFiveDegreesAndFiveCentimetres) {
+  std::mt19937 rng(4);
+  const Eigen::Isometry3d target = random_pose(rng);
+  host::Vector6d offset;
+  offset << 0.03, -0.03, 0.028, 0.05, 0.05, -0.05;  // ~5 cm, ~5 degrees
+  Eigen::Isometry3d T = host::perturb(offset, target);
+  host::PoseAdam adam({1e-3});
+  for (int it = 0; it < 3000; ++it) {
+    // f = 0.5 |Log(T target^-1)|^2; for the left perturbation its gradient is J_l^-T Log(.)
+    const host::Vector6d error = host::se3_log(T * target.inverse());
+    const double lr = 1e-3 * (it < 2000 ? 1.0 : 0.1);
+    ASSERT_TRUE(adam.step(0, host::se3_left_jacobian_inverse(error).transpose() * error, T, lr));
+  }
+  const host::Vector6d error = host::se3_log(T * target.inverse());
+  EXPECT_LT(error.tail<3>().norm(), 0.1 * M_PI / 180);
+  EXPECT_LT(error.head<3>().norm(), 1e-3);
+}
+
+TEST(PoseAdam, SkipsNonFiniteGradients) {
+  host::PoseAdam adam;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  host::Vector6d g = host::Vector6d::Ones();
+  g[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(adam.step(3, g, T));
+  EXPECT_TRUE(T.isApprox(Eigen::Isometry3d::Identity()));
+  EXPECT_TRUE(adam.step(3, host::Vector6d::Ones(), T));
+  // Adam's first step moves every component by the learning rate.
+  EXPECT_NEAR(host::se3_log(T).norm(), 1e-4 * std::sqrt(6.0), 1e-9);
+}
+
+}  // namespace
+}  // namespace e2egs::testing
