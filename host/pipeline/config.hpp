@@ -1,0 +1,195 @@
+#pragma once
+// The reconstruction configuration: every hyperparameter of the pipeline, in TOML sections
+// (docs/config.md documents each key, its default and its range; config_keys() lists them).
+//
+// Defaults are the Replica-scale values of the IncEventGS pipeline the paper adopts
+// (/work/shared/reference/FACTS.md section 2) where that pipeline fixes them, and this engine's
+// documented choices where the paper leaves them open. Presets (`tiny`, `replica`, `tum-vie`)
+// are TOML texts applied on top of the defaults; a config file may name one with a top-level
+// `preset = "..."` and override keys after it. `--set section.key=value` overrides apply last.
+// Unknown keys, wrong types and out-of-range values are errors naming the key (and file:line).
+
+#include "host/edges/edge_init.hpp"
+#include "host/edges/edge_map.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace e2egs::host::pipeline {
+
+enum class WindowMode { Time, Count };
+enum class InitMode { Edge, Random };
+enum class LossLog { LinLog, Log };
+
+struct ChunkConfig {
+  double duration = 0.0;  // seconds; 0: chunks end at the ground-truth pose timestamps
+  bool operator==(const ChunkConfig&) const = default;
+};
+
+struct EventsConfig {
+  double contrast_threshold = 0.1;  // C of the event maps E = C sum(p) (Replica 0.1, TUM-VIE ~0.2)
+  bool operator==(const EventsConfig&) const = default;
+};
+
+struct WindowConfig {
+  WindowMode mode = WindowMode::Count;
+  double dt_min = 0.005, dt_max = 0.02;           // seconds, mode "time"
+  uint32_t events_min = 80000, events_max = 400000;  // mode "count"
+  uint32_t per_iteration = 5;
+  bool operator==(const WindowConfig&) const = default;
+};
+
+struct InitConfig {
+  InitMode mode = InitMode::Edge;
+  uint32_t chunks = 4;         // first chunks whose poses and Gaussians are initialised together
+  uint32_t iterations = 4501;
+  uint32_t gaussians = 100000;  // N_total
+  double r_edge = 0.3;
+  double depth_min = 0.5, depth_max = 6.0;  // inverse-depth sampling range, scene units
+  double random_extent = 3.0;               // random init: half-size of the cube [-e, e]^3
+  bool operator==(const InitConfig&) const = default;
+};
+
+// Mirrors EdgeMapParams (host/edges/edge_map.hpp), plus the span of events the maps cover.
+struct EdgesConfig {
+  double duration = 0.0;  // seconds of events split into `windows` maps; 0: the first init chunk
+  uint32_t windows = 4;
+  uint32_t patch_size = 16;
+  double overlap = 0.5;
+  double sigma = 1.0;
+  PatchThresholdRule rule = PatchThresholdRule::Otsu;
+  double mad_k = 3.0;
+  double sigma_post = 1.0;
+  uint32_t closing_radius = 1;
+  bool operator==(const EdgesConfig&) const = default;
+};
+
+// Mirrors EdgeInitParams / QuadtreeParams; N_total, r_edge, depths and seed live in [init]/[run].
+struct EdgeInitConfig {
+  double edge_threshold = 0.5;
+  uint32_t knn = 8;
+  uint32_t tile = 32;
+  double angle_threshold = 10.0;  // degrees
+  uint32_t max_depth = 3;
+  double opacity = 0.1;
+  double f_dc = 0.0;
+  bool operator==(const EdgeInitConfig&) const = default;
+};
+
+struct LossConfig {
+  bool edge_weighted = true;  // false: beta = 0, the plain event loss
+  double beta = 1.0;
+  double lambda = 0.1;
+  LossLog log = LossLog::LinLog;
+  uint32_t border = 20;          // pixels masked at the image border
+  double alpha_threshold = 0.8;  // pixels with rendered alpha <= this are masked
+  bool operator==(const LossConfig&) const = default;
+};
+
+struct TrackingConfig {
+  uint32_t iterations = 201;
+  double lr_pose = 1e-4;
+  bool constant_velocity = true;
+  bool operator==(const TrackingConfig&) const = default;
+};
+
+struct MappingConfig {
+  uint32_t window_chunks = 20;
+  uint32_t every = 1;
+  uint32_t iterations = 1501;
+  uint32_t global_every = 20;
+  uint32_t global_iterations = 2500;
+  uint32_t final_iterations = 4500;
+  uint32_t new_gaussians = 1000;
+  double new_alpha_threshold = 0.8;
+  bool operator==(const MappingConfig&) const = default;
+};
+
+struct LearningRates {
+  double means = 1.6e-4;  // times the scene scale
+  double log_scales = 5e-3;
+  double rotation = 1e-3;
+  double opacity = 5e-2;
+  double f_dc = 2.5e-3;
+  double pose = 1e-4;  // knots refined by bundle adjustment
+  bool operator==(const LearningRates&) const = default;
+};
+
+struct DensifyConfig {
+  uint32_t every = 100;
+  uint32_t until = 1000;
+  double grad_threshold = 2e-4;
+  double percent_dense = 0.01;
+  double prune_scale = 0.1;
+  double min_opacity = 0.1;
+  uint32_t opacity_reset_every = 3000;
+  uint32_t max_gaussians = 1000000;
+  bool operator==(const DensifyConfig&) const = default;
+};
+
+struct RenderConfig {
+  double background = 0.0;
+  bool operator==(const RenderConfig&) const = default;
+};
+
+struct RunConfig {
+  uint64_t seed = 1;
+  uint32_t dump_every = 0;
+  bool operator==(const RunConfig&) const = default;
+};
+
+struct Config {
+  ChunkConfig chunk;
+  EventsConfig events;
+  WindowConfig window;
+  InitConfig init;
+  EdgesConfig edges;
+  EdgeInitConfig edge_init;
+  LossConfig loss;
+  TrackingConfig tracking;
+  MappingConfig mapping;
+  LearningRates lr;
+  DensifyConfig densify;
+  RenderConfig render;
+  RunConfig run;
+  bool operator==(const Config&) const = default;
+};
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;  // ("section.key", TOML value)
+
+// "key=value" arguments of --set split at the first '='; InputError for one without '='.
+Overrides parse_set_arguments(const std::vector<std::string>& sets);
+
+std::vector<std::string> preset_names();  // tiny, replica, tum-vie
+// The defaults with a preset applied, then the overrides. InputError for an unknown name.
+Config preset_config(std::string_view name, const Overrides& overrides = {});
+// TOML text on top of the defaults (or of the preset it names), then the overrides; errors name
+// `source_name`:line and the key, or the --set argument.
+Config parse_config(std::string_view toml_text, const std::string& source_name, const Overrides& overrides = {});
+Config load_config(const std::filesystem::path& path, const Overrides& overrides = {});
+
+// Every key with its value, one section after another, each key under a comment line that says
+// what it is; parse_config of the text gives the same Config back.
+std::string config_to_toml(const Config& config);
+void write_config(const std::filesystem::path& path, const Config& config);
+
+// The parameter structs of the modules the config mirrors. edge_init_params is for init.mode
+// "edge" (init.mode "random" places Gaussians in the cube of init.random_extent instead).
+EdgeMapParams edge_map_params(const Config& config);
+EdgeInitParams edge_init_params(const Config& config);
+
+struct ConfigKey {
+  std::string name;     // "section.key"
+  std::string type;     // "number", "integer", "boolean", or the choices "a|b"
+  std::string range;    // e.g. "[0, 1]", "> 0"; empty for booleans and choices
+  std::string fallback; // the default, as TOML
+  std::string doc;      // one line
+};
+// Every key in section order (docs/config.md lists the same; a test checks it).
+std::vector<ConfigKey> config_keys();
+
+}  // namespace e2egs::host::pipeline

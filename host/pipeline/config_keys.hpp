@@ -1,0 +1,157 @@
+#pragma once
+// The one list of configuration keys (internal to host/pipeline/): visit_config walks every key
+// of a Config in section order, handing a visitor the key's name, a reference to its value, its
+// range and its documentation. The reader, the writer and config_keys() are visitors, so they
+// cannot disagree about a key.
+
+#include "host/pipeline/config.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+namespace e2egs::host::pipeline::detail {
+
+// A closed or half-open interval; hi = infinity for no upper bound.
+struct Limits {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+};
+inline constexpr Limits kPositive{0, INFINITY, true, false};
+inline constexpr Limits kUnit{0, 1};
+
+struct IntLimits {
+  int64_t lo = 0, hi = INT64_MAX;
+};
+
+template <typename E, size_t N>
+using Choices = std::array<std::pair<const char*, E>, N>;
+
+inline constexpr Choices<WindowMode, 2> kWindowModes{{{"time", WindowMode::Time}, {"count", WindowMode::Count}}};
+inline constexpr Choices<InitMode, 2> kInitModes{{{"edge", InitMode::Edge}, {"random", InitMode::Random}}};
+inline constexpr Choices<LossLog, 2> kLossLogs{{{"linlog", LossLog::LinLog}, {"log", LossLog::Log}}};
+inline constexpr Choices<PatchThresholdRule, 2> kRules{
+    {{"otsu", PatchThresholdRule::Otsu}, {"median_mad", PatchThresholdRule::MedianMad}}};
+
+// C is Config or const Config. The visitor provides section(name, doc), real(key, value, Limits,
+// doc), integer(key, value, IntLimits, doc), boolean(key, value, doc), choice(key, value,
+// Choices, doc).
+template <typename C, typename V>
+void visit_config(C& c, V& v) {
+  constexpr int64_t kIters = 10'000'000, kCount = 100'000'000;
+  v.section("chunk", "how the event stream is cut into tracking steps");
+  v.real("duration", c.chunk.duration, {0, 3600},
+         "seconds of events per chunk; 0: chunks end at the ground-truth pose timestamps (IncEventGS), which "
+         "needs ground truth");
+
+  v.section("events", "the event maps");
+  v.real("contrast_threshold", c.events.contrast_threshold, {0, 10, true},
+         "C of the event maps E = C sum(p), in log-intensity units (Replica 0.1, TUM-VIE about 0.2)");
+
+  v.section("window", "the event windows [t, t + dt] each training iteration compares with a pair of renders");
+  v.choice("mode", c.window.mode, kWindowModes,
+           "\"time\": dt drawn in [dt_min, dt_max]; \"count\": the window holds a number of events drawn in "
+           "[events_min, events_max] (IncEventGS)");
+  v.real("dt_min", c.window.dt_min, {0, 10, true}, "seconds, shortest window (mode \"time\")");
+  v.real("dt_max", c.window.dt_max, {0, 10, true}, "seconds, longest window (mode \"time\"), >= dt_min");
+  v.integer("events_min", c.window.events_min, {1, 1'000'000'000}, "fewest events in a window (mode \"count\")");
+  v.integer("events_max", c.window.events_max, {1, 1'000'000'000},
+            "most events in a window (mode \"count\"), >= events_min");
+  v.integer("per_iteration", c.window.per_iteration, {1, 64}, "windows drawn per iteration, losses averaged");
+
+  v.section("init", "initialisation of the first poses and Gaussians (paper Sec. 3.3)");
+  v.choice("mode", c.init.mode, kInitModes,
+           "\"edge\": edge-guided (r_edge of the Gaussians on edges); \"random\": all in the cube of random_extent");
+  v.integer("chunks", c.init.chunks, {1, 100000}, "first chunks optimised together at initialisation");
+  v.integer("iterations", c.init.iterations, {0, kIters}, "iterations of the initial optimisation");
+  v.integer("gaussians", c.init.gaussians, {1, kCount}, "N_total, Gaussians made at initialisation");
+  v.real("r_edge", c.init.r_edge, kUnit, "fraction of N_total placed on edges (paper: 0.1-0.3 best)");
+  v.real("depth_min", c.init.depth_min, {0, 1e6, true}, "d_min of inverse-depth sampling, scene units");
+  v.real("depth_max", c.init.depth_max, {0, 1e6, true}, "d_max of inverse-depth sampling, > depth_min");
+  v.real("random_extent", c.init.random_extent, {0, 1e6, true},
+         "mode \"random\": Gaussians uniform in the cube [-e, e]^3 (IncEventGS: 3)");
+
+  v.section("edges", "the temporal-coherence edge map (paper Sec. 3.2; host/edges/edge_map.hpp)");
+  v.real("duration", c.edges.duration, {0, 3600},
+         "seconds of events split into the edge map's event maps; 0: the first chunk");
+  v.integer("windows", c.edges.windows, {2, 64}, "T, consecutive event maps");
+  v.integer("patch_size", c.edges.patch_size, {1, 4096}, "p, patch side in pixels");
+  v.real("overlap", c.edges.overlap, {0, 1, false, true}, "rho, patch overlap; stride max(1, round(p (1 - rho)))");
+  v.real("sigma", c.edges.sigma, {0, 100}, "G_sigma on each event map, pixels");
+  v.choice("rule", c.edges.rule, kRules,
+           "patch threshold tau: Otsu's split, or median + mad_k * 1.4826 * MAD of the patch scores");
+  v.real("mad_k", c.edges.mad_k, {0, 100}, "k of rule \"median_mad\"");
+  v.real("sigma_post", c.edges.sigma_post, {0, 100}, "smoothing of M_raw, pixels");
+  v.integer("closing_radius", c.edges.closing_radius, {0, 64}, "morphological closing radius, pixels");
+
+  v.section("edge_init", "edge-guided Gaussians (paper Sec. 3.3; host/edges/edge_init.hpp)");
+  v.real("edge_threshold", c.edge_init.edge_threshold, {0, 1, false, true}, "a pixel is an edge point when M > this");
+  v.integer("knn", c.edge_init.knn, {1, 256}, "k nearest neighbours of the PCA normals");
+  v.integer("tile", c.edge_init.tile, {1, 4096}, "s, quadtree top-level tile side, pixels");
+  v.real("angle_threshold", c.edge_init.angle_threshold, {0, 180, true},
+         "theta, degrees: a tile splits while its normals' circular std is >= theta");
+  v.integer("max_depth", c.edge_init.max_depth, {0, 12}, "D, deepest quadtree level");
+  v.real("opacity", c.edge_init.opacity, {0, 1, true, true}, "initial opacity of every Gaussian");
+  v.real("f_dc", c.edge_init.f_dc, {-10, 10}, "initial DC coefficient (0: grey 0.5)");
+
+  v.section("loss", "the training loss (paper Sec. 3.4)");
+  v.boolean("edge_weighted", c.loss.edge_weighted, "weight the event loss by 1 + beta M; false: beta = 0");
+  v.real("beta", c.loss.beta, {0, 1000}, "beta of the edge weight 1 + beta M(x)");
+  v.real("lambda", c.loss.lambda, kUnit, "lambda: L = (1 - lambda) L_edge + lambda (1 - SSIM)");
+  v.choice("log", c.loss.log, kLossLogs,
+           "L of the synthesised map: \"linlog\" (x ln(20)/20 below 20 on 0..255, ln x above) or \"log\"");
+  v.integer("border", c.loss.border, {0, 1000}, "pixels masked at the image border (IncEventGS: 20)");
+  v.real("alpha_threshold", c.loss.alpha_threshold, kUnit, "pixels whose rendered alpha is <= this are masked");
+
+  v.section("tracking", "per-chunk pose tracking of the newest knot");
+  v.integer("iterations", c.tracking.iterations, {0, kIters}, "iterations per chunk (IncEventGS: 201)");
+  v.real("lr_pose", c.tracking.lr_pose, {0, 10, true}, "Adam learning rate of the tracked pose");
+  v.boolean("constant_velocity", c.tracking.constant_velocity,
+            "seed the new knot by constant velocity; false: a copy of the previous knot");
+
+  v.section("mapping", "bundle adjustment of poses and Gaussians");
+  v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");
+  v.integer("every", c.mapping.every, {1, 100000}, "a local bundle adjustment every this many chunks");
+  v.integer("iterations", c.mapping.iterations, {0, kIters}, "iterations of a local bundle adjustment");
+  v.integer("global_every", c.mapping.global_every, {0, 100000},
+            "a global bundle adjustment every this many chunks; 0: none until the final one");
+  v.integer("global_iterations", c.mapping.global_iterations, {0, kIters}, "iterations of a global one");
+  v.integer("final_iterations", c.mapping.final_iterations, {0, kIters}, "iterations of the final global one");
+  v.integer("new_gaussians", c.mapping.new_gaussians, {0, kCount},
+            "at most this many Gaussians added per bundle adjustment, at poorly covered pixels");
+  v.real("new_alpha_threshold", c.mapping.new_alpha_threshold, kUnit,
+         "pixels whose rendered alpha is below this get new Gaussians");
+
+  v.section("lr", "Adam learning rates of bundle adjustment");
+  v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");
+  v.real("log_scales", c.lr.log_scales, {0, 10, true}, "log scales");
+  v.real("rotation", c.lr.rotation, {0, 10, true}, "quaternions");
+  v.real("opacity", c.lr.opacity, {0, 10, true}, "opacity logits");
+  v.real("f_dc", c.lr.f_dc, {0, 10, true}, "DC colour coefficients");
+  v.real("pose", c.lr.pose, {0, 10, true}, "pose knots");
+
+  v.section("densify", "densification and pruning (3DGS rules)");
+  v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "
+            "adjustment; 0: never");
+  v.integer("until", c.densify.until, {0, kIters}, "only while a bundle adjustment's iteration is below this");
+  v.real("grad_threshold", c.densify.grad_threshold, {0, 1, true}, "mean 2D mean-gradient norm that triggers growth");
+  v.real("percent_dense", c.densify.percent_dense, {0, 1, true},
+         "clone below, split above this fraction of the scene scale");
+  v.real("prune_scale", c.densify.prune_scale, {0, 100, true},
+         "prune Gaussians larger than this fraction of the scene scale");
+  v.real("min_opacity", c.densify.min_opacity, {0, 1, false, true}, "prune Gaussians below this opacity");
+  v.integer("opacity_reset_every", c.densify.opacity_reset_every, {0, kIters},
+            "reset opacities every this many mapping iterations (counted over the run); 0: never");
+  v.integer("max_gaussians", c.densify.max_gaussians, {1, kCount}, "no growth beyond this many, >= init.gaussians");
+
+  v.section("render", "rendering");
+  v.real("background", c.render.background, kUnit, "background intensity in [0, 1]");
+
+  v.section("run", "the run itself");
+  v.integer("seed", c.run.seed, {}, "seed of every random draw (windows, initialisation)");
+  v.integer("dump_every", c.run.dump_every, {0, 1'000'000},
+            "write the Gaussians and trajectory every this many chunks; 0: only at the end");
+}
+
+}  // namespace e2egs::host::pipeline::detail

@@ -1,0 +1,134 @@
+// The presets: TOML applied on top of the defaults of config.hpp. Built into the program so that
+// `--preset NAME` works from any directory; each names only what differs from the defaults, or
+// what is a property of the data it is for (so that a later change of a default does not
+// silently change what the preset means for that data).
+
+#include "host/pipeline/config.hpp"
+
+namespace e2egs::host::pipeline::detail {
+
+const std::vector<std::pair<std::string, std::string>>& preset_texts() {
+  static const std::vector<std::pair<std::string, std::string>> presets = {
+      {"tiny", R"(# CI scale: the 160x120 simulated rooms (assets/scenes/tiny_room.toml, C = 0.25, ground truth at
+# 200 Hz, 0.6 M events/s), a few hundred iterations per stage and a few thousand Gaussians.
+[chunk]
+duration = 0.05
+
+[events]
+contrast_threshold = 0.25
+
+[window]
+mode = "count"
+# About 0.2-1 events per pixel, the density of Replica's 80k-400k at 768x480.
+events_min = 4000
+events_max = 20000
+per_iteration = 3
+
+[init]
+chunks = 3
+iterations = 300
+gaussians = 3000
+
+[edge_init]
+tile = 16
+
+[loss]
+border = 8
+
+[tracking]
+iterations = 60
+
+[mapping]
+window_chunks = 8
+every = 2
+iterations = 200
+global_every = 10
+global_iterations = 300
+final_iterations = 400
+new_gaussians = 200
+
+[densify]
+every = 50
+until = 150
+opacity_reset_every = 0
+max_gaussians = 5000
+)"},
+      {"replica", R"(# Replica in the IncEventGS layout: 768x480, pinhole, C = 0.1, chunks between the pose
+# timestamps, event-count windows of 80k-400k, the IncEventGS iteration counts (the defaults).
+[chunk]
+duration = 0.0
+
+[events]
+contrast_threshold = 0.1
+
+[window]
+mode = "count"
+events_min = 80000
+events_max = 400000
+per_iteration = 5
+
+[init]
+iterations = 4501
+gaussians = 100000
+
+[tracking]
+iterations = 201
+
+[mapping]
+window_chunks = 20
+every = 1
+iterations = 1501
+global_every = 20
+global_iterations = 2500
+final_iterations = 4500
+
+[loss]
+border = 20
+alpha_threshold = 0.8
+)"},
+      {"tum-vie", R"(# TUM-VIE: 1280x720 (Kannala-Brandt, undistorted before training), C about 0.2, 20 Hz chunks of
+# 50 ms, event-count windows of 500k-1M; longer local windows and rarer global adjustments, as
+# IncEventGS runs its real sequences.
+[chunk]
+duration = 0.05
+
+[events]
+contrast_threshold = 0.2
+
+[window]
+mode = "count"
+events_min = 500000
+events_max = 1000000
+per_iteration = 5
+
+[init]
+iterations = 4501
+gaussians = 100000
+
+[edges]
+# Patches and tiles scaled with the resolution (1280 / 768).
+patch_size = 24
+
+[edge_init]
+tile = 48
+
+[tracking]
+iterations = 201
+
+[mapping]
+window_chunks = 25
+every = 2
+iterations = 1501
+global_every = 30
+global_iterations = 2500
+final_iterations = 4500
+
+[loss]
+border = 20
+alpha_threshold = 0.8
+)"},
+  };
+  return presets;
+}
+
+}  // namespace e2egs::host::pipeline::detail

@@ -1,0 +1,168 @@
+// The reconstruction configuration: defaults, presets, overrides, errors that name the key, and
+// the written TOML reading back to the same values.
+
+#include "host/pipeline/config.hpp"
+#include "tests/expect_input_error.hpp"
+#include "tests/temp_dir.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+namespace e2egs::testing {
+namespace {
+
+using namespace host::pipeline;
+
+TEST(Config, DefaultsAreValidAndReadBack) {
+  const Config defaults;
+  EXPECT_EQ(parse_config("", "empty.toml"), defaults);
+  EXPECT_EQ(parse_config(config_to_toml(defaults), "written.toml"), defaults);
+  // The values FACTS section 2 fixes.
+  EXPECT_EQ(defaults.tracking.iterations, 201u);
+  EXPECT_EQ(defaults.mapping.iterations, 1501u);
+  EXPECT_EQ(defaults.mapping.final_iterations, 4500u);
+  EXPECT_EQ(defaults.init.iterations, 4501u);
+  EXPECT_DOUBLE_EQ(defaults.lr.means, 1.6e-4);
+  EXPECT_DOUBLE_EQ(defaults.lr.opacity, 5e-2);
+  EXPECT_EQ(defaults.window.per_iteration, 5u);
+  EXPECT_EQ(defaults.loss.border, 20u);
+  // The mirrored module parameters carry the values over.
+  const host::EdgeMapParams e = edge_map_params(defaults);
+  EXPECT_EQ(e.patch_size, defaults.edges.patch_size);
+  EXPECT_EQ(e.rule, host::PatchThresholdRule::Otsu);
+  const host::EdgeInitParams i = edge_init_params(defaults);
+  EXPECT_EQ(i.total, defaults.init.gaussians);
+  EXPECT_DOUBLE_EQ(i.edge_ratio, defaults.init.r_edge);
+  EXPECT_EQ(i.seed, defaults.run.seed);
+}
+
+TEST(Config, PresetsLoadAndRoundTrip) {
+  EXPECT_EQ(preset_names(), (std::vector<std::string>{"tiny", "replica", "tum-vie"}));
+  for (const std::string& name : preset_names()) {
+    const Config c = preset_config(name);
+    EXPECT_EQ(parse_config(config_to_toml(c), name + ".toml"), c) << name;
+  }
+  const Config tiny = preset_config("tiny");
+  EXPECT_GE(tiny.init.gaussians, 2000u);
+  EXPECT_LE(tiny.init.gaussians, 5000u);
+  EXPECT_LE(tiny.mapping.final_iterations, 1000u);
+  EXPECT_DOUBLE_EQ(tiny.events.contrast_threshold, 0.25);
+  const Config replica = preset_config("replica");
+  EXPECT_DOUBLE_EQ(replica.events.contrast_threshold, 0.1);
+  EXPECT_EQ(replica.window.events_min, 80000u);
+  EXPECT_EQ(replica.window.events_max, 400000u);
+  EXPECT_DOUBLE_EQ(replica.chunk.duration, 0.0);
+  const Config tumvie = preset_config("tum-vie");
+  EXPECT_EQ(tumvie.window.events_min, 500000u);
+  EXPECT_EQ(tumvie.window.events_max, 1000000u);
+  EXPECT_DOUBLE_EQ(tumvie.chunk.duration, 0.05);
+  EXPECT_DOUBLE_EQ(tumvie.events.contrast_threshold, 0.2);
+  expect_error([] { preset_config("kitti"); }, {"'preset'", "tiny, replica, tum-vie", "'kitti'"});
+  // A file can start from a preset and change keys after it.
+  const Config c = parse_config("preset = \"tiny\"\n[loss]\nbeta = 3\n", "mine.toml");
+  EXPECT_EQ(c.init.gaussians, tiny.init.gaussians);
+  EXPECT_DOUBLE_EQ(c.loss.beta, 3.0);
+}
+
+TEST(Config, OverridesOfEachType) {
+  const Config c = preset_config("tiny", parse_set_arguments({"loss.beta=2.5", "init.gaussians=4000",
+                                                              "loss.edge_weighted=false", "window.mode=\"time\"",
+                                                              "lr.pose=2", "edges.rule=\"median_mad\"",
+                                                              "run.seed=9007199254740993"}));
+  EXPECT_DOUBLE_EQ(c.loss.beta, 2.5);
+  EXPECT_EQ(c.init.gaussians, 4000u);
+  EXPECT_FALSE(c.loss.edge_weighted);
+  EXPECT_EQ(c.window.mode, WindowMode::Time);
+  EXPECT_DOUBLE_EQ(c.lr.pose, 2.0);  // an integer where a number is expected
+  EXPECT_EQ(c.edges.rule, host::PatchThresholdRule::MedianMad);
+  EXPECT_EQ(c.run.seed, 9007199254740993u);  // beyond double precision: kept as an integer
+  EXPECT_EQ(c.mapping.iterations, preset_config("tiny").mapping.iterations);  // the rest untouched
+  // Overrides win over the file.
+  EXPECT_DOUBLE_EQ(parse_config("[loss]\nbeta = 3\n", "f.toml", {{"loss.beta", "4"}}).loss.beta, 4.0);
+}
+
+TEST(Config, ErrorsNameTheKey) {
+  expect_error([] { parse_config("[loss]\nbeta = 1\nbetta = 2\n", "c.toml"); },
+               {"c.toml:3:", "'loss.betta' is not a known config key"});
+  expect_error([] { parse_config("[losses]\nbeta = 1\n", "c.toml"); }, {"c.toml:", "'losses' is not a known config section"});
+  expect_error([] { parse_config("loss = 3\n", "c.toml"); }, {"'loss' must be a table"});
+  expect_error([] { parse_config("[init]\ngaussians = 1.5\n", "c.toml"); },
+               {"c.toml:2:", "'init.gaussians' must be an integer"});
+  expect_error([] { parse_config("[window]\nmode = 3\n", "c.toml"); }, {"'window.mode' must be a string", "time, count"});
+  expect_error([] { parse_config("[window]\nmode = \"tiem\"\n", "c.toml"); }, {"'window.mode' must be one of time, count, got 'tiem'"});
+  expect_error([] { parse_config("[loss]\nedge_weighted = 1\n", "c.toml"); }, {"'loss.edge_weighted' must be true or false"});
+  expect_error([] { parse_config("[loss]\nbeta = \"big\"\n", "c.toml"); }, {"'loss.beta' must be a number"});
+  expect_error([] { parse_config("[loss]\nlambda = 2\n", "c.toml"); }, {"c.toml:2:", "'loss.lambda' must be in [0, 1], got 2"});
+  expect_error([] { parse_config("[lr]\npose = 0\n", "c.toml"); }, {"'lr.pose' must be in (0, 10], got 0"});
+  expect_error([] { parse_config("[edges]\noverlap = 1.0\n", "c.toml"); }, {"'edges.overlap' must be in [0, 1), got 1"});
+  expect_error([] { parse_config("[init]\ngaussians = 0\n", "c.toml"); }, {"'init.gaussians' must be in [1, 100000000], got 0"});
+  expect_error([] { parse_config("[run]\nseed = -1\n", "c.toml"); }, {"'run.seed' must be >= 0, got -1"});
+  expect_error([] { parse_config("[window]\ndt_min = 0.03\ndt_max = 0.02\n", "c.toml"); },
+               {"c.toml:3:", "'window.dt_max' (0.02) must be >= window.dt_min (0.03)"});
+  expect_error([] { parse_config("[init]\ngaussians = 2000000\n", "c.toml"); },
+               {"'densify.max_gaussians' (1000000) must be >= init.gaussians (2000000)"});
+  expect_error([] { parse_config("[loss\n", "c.toml"); }, {"c.toml:1:"});
+  expect_error([] { parse_config("[chunk]\nduration = 0.1\n[chunk]\n", "c.toml"); }, {"c.toml:3:"});
+  expect_error([] { parse_config("preset = 1\n", "c.toml"); }, {"'preset' must be a string"});
+  // --set errors name the argument.
+  expect_error([] { preset_config("tiny", {{"loss.betta", "1"}}); }, {"--set loss.betta=1", "'loss.betta' is not a known config key"});
+  expect_error([] { preset_config("tiny", {{"loss.beta", "-1"}}); }, {"--set loss.beta=-1", "'loss.beta' must be in [0, 1000], got -1"});
+  expect_error([] { preset_config("tiny", {{"init.gaussians", "\"many\""}}); }, {"--set init.gaussians=\"many\"", "must be an integer"});
+  expect_error([] { preset_config("tiny", {{"window.mode", "time"}}); }, {"--set window.mode=time", "not a TOML value", "quotes"});
+  expect_error([] { preset_config("tiny", {{"beta", "1"}}); }, {"--set beta=1", "expected section.key=value"});
+  expect_error([] { preset_config("tiny", {{"loss.beta.x", "1"}}); }, {"expected section.key=value"});
+  expect_error([] { parse_set_arguments({"loss.beta"}); }, {"--set 'loss.beta'", "expected section.key=value"});
+  expect_error([] { preset_config("tiny", {{"window.dt_max", "0.001"}}); }, {"--set window.dt_max=0.001", "must be >= window.dt_min"});
+}
+
+TEST(Config, WrittenFileReadsBackEqual) {
+  TempDir dir;
+  Config c = preset_config("tum-vie");
+  c.loss.beta = 0.1 + 0.2;  // digits that a short format would lose
+  c.lr.means = 1.234567890123e-7;
+  c.edges.sigma = 3.0;      // integral: must still be written as a float
+  c.window.mode = WindowMode::Time;
+  c.init.mode = InitMode::Random;
+  c.loss.log = LossLog::Log;
+  c.tracking.constant_velocity = false;
+  c.run.seed = UINT64_C(1) << 62;
+  write_config(dir / "config.toml", c);
+  EXPECT_EQ(load_config(dir / "config.toml"), c);
+  std::ifstream in(dir / "config.toml");
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  EXPECT_NE(text.find("sigma = 3.0\n"), std::string::npos);
+  EXPECT_NE(text.find("[densify]\n"), std::string::npos);
+  expect_error([&] { load_config(dir / "missing.toml"); }, {"missing.toml", "cannot open"});
+  expect_error([&] { write_config(dir / "no/such/config.toml", c); }, {"does not exist"});
+}
+
+TEST(Config, EveryKeyIsDocumented) {
+  std::ifstream in(std::string(E2EGS_SOURCE_DIR) + "/docs/config.md");
+  ASSERT_TRUE(in) << "docs/config.md";
+  const std::string doc{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::set<std::string> names;
+  for (const ConfigKey& k : config_keys()) {
+    EXPECT_TRUE(names.insert(k.name).second) << k.name;
+    EXPECT_NE(doc.find("`" + k.name + "`"), std::string::npos) << k.name << " is missing from docs/config.md";
+    EXPECT_FALSE(k.doc.empty()) << k.name;
+  }
+  EXPECT_GE(names.size(), 60u);
+  for (const char* required :
+       {"chunk.duration", "window.mode", "window.dt_min", "window.dt_max", "window.events_min", "window.events_max",
+        "window.per_iteration", "init.mode", "init.chunks", "init.iterations", "init.gaussians", "init.r_edge",
+        "init.depth_min", "init.depth_max", "init.random_extent", "edges.windows", "edges.patch_size", "edges.overlap",
+        "edges.sigma", "edges.rule", "edges.mad_k", "edges.sigma_post", "edges.closing_radius", "loss.edge_weighted",
+        "loss.beta", "loss.lambda", "loss.log", "loss.border", "loss.alpha_threshold", "tracking.iterations",
+        "tracking.lr_pose", "tracking.constant_velocity", "mapping.window_chunks", "mapping.every",
+        "mapping.iterations", "mapping.global_every", "mapping.global_iterations", "mapping.final_iterations",
+        "mapping.new_gaussians", "mapping.new_alpha_threshold", "lr.means", "lr.log_scales", "lr.rotation",
+        "lr.opacity", "lr.f_dc", "lr.pose", "densify.every", "densify.until", "densify.grad_threshold",
+        "densify.percent_dense", "densify.min_opacity", "densify.opacity_reset_every", "densify.max_gaussians",
+        "render.background", "run.seed", "run.dump_every"})
+    EXPECT_TRUE(names.count(required)) << required;
+}
+
+}  // namespace
+}  // namespace e2egs::testing
