@@ -7,7 +7,8 @@ add_executable(e2egs_tests ${test_sources})
 target_include_directories(e2egs_tests PRIVATE "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>"
                                            E2EGS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO HDF5::HDF5 GTest::gtest GTest::gtest_main e2egs_warnings)
+target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO HDF5::HDF5 nlohmann_json::nlohmann_json
+                                          GTest::gtest GTest::gtest_main e2egs_warnings)
 add_dependencies(e2egs_tests e2egs)
 
 # Each test runs in its own process under the validation layer; compiled shaders are cached in

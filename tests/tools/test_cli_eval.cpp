@@ -1,0 +1,170 @@
+// e2egs eval as a user runs it: trajectory and image modes, JSON and HTML outputs, bad input.
+
+#include "host/geometry/se3.hpp"
+#include "host/geometry/trajectory.hpp"
+#include "host/io/image_io.hpp"
+#include "tests/temp_dir.hpp"
+#include "tests/tools/cli_run.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+namespace e2egs::testing {
+namespace {
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// Ground truth at 20 Hz and an estimate in another frame and scale, sampled at 10 Hz 2 ms late.
+struct TrajectoryFiles {
+  std::filesystem::path gt, est;
+};
+TrajectoryFiles write_trajectories(const TempDir& dir) {
+  host::Trajectory gt, est;
+  const Eigen::Matrix3d R = host::so3_exp(Eigen::Vector3d(0.3, 0.2, -0.5));
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.05 * i, s = t / 3.0;
+    const Eigen::Isometry3d T =
+        host::make_pose(host::so3_exp(Eigen::Vector3d(0, 2 * s, 0)),
+                        Eigen::Vector3d(std::cos(4 * s), 0.2 * std::sin(7 * s), std::sin(4 * s)));
+    gt.push_back({t, T});
+    if (i % 2 == 0)
+      est.push_back({t + 0.002, host::make_pose(R * T.linear(), 0.5 * (R * T.translation()) + Eigen::Vector3d(1, 2, 3))});
+  }
+  host::write_tum(dir / "groundtruth.txt", gt);
+  host::write_tum(dir / "trajectory.txt", est);
+  return {dir / "groundtruth.txt", dir / "trajectory.txt"};
+}
+
+TEST(CliEval, Help) {
+  const CliResult r = run_cli("eval --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "Usage") && has(r.output, "--renders")) << r.output;
+}
+
+TEST(CliEval, TrajectoryAteWithJsonAndReport) {
+  TempDir dir;
+  const TrajectoryFiles f = write_trajectories(dir);
+  const CliResult r = run_cli("eval --est " + f.est.string() + " --gt " + f.gt.string() + " --json " +
+                              (dir / "ate.json").string() + " --report " + (dir / "report.html").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "30 poses matched")) << r.output;
+  EXPECT_TRUE(has(r.output, "alignment sim3 (scale 2)")) << r.output;
+  EXPECT_TRUE(has(r.output, "ATE rmse")) << r.output;
+  const nlohmann::json j = read_json(dir / "ate.json");
+  EXPECT_EQ(j["trajectory"]["matched"], 30);
+  EXPECT_LT(j["trajectory"]["ate"]["rmse"].get<double>(), 1e-6);  // TUM files carry 9 digits
+  EXPECT_NEAR(j["trajectory"]["scale"].get<double>(), 2.0, 1e-6);
+  EXPECT_EQ(j["trajectory"]["errors"].size(), 30u);
+  EXPECT_FALSE(j.contains("images"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.html"));
+
+  const CliResult se3 = run_cli("eval --align se3 --est " + f.est.string() + " --gt " + f.gt.string());
+  ASSERT_EQ(se3.exit_code, 0) << se3.output;
+  EXPECT_TRUE(has(se3.output, "alignment se3")) << se3.output;
+  // A 0.001 s window misses every 2 ms-late pose.
+  const CliResult tight = run_cli("eval --max-dt 0.001 --est " + f.est.string() + " --gt " + f.gt.string());
+  EXPECT_NE(tight.exit_code, 0);
+  EXPECT_TRUE(has(tight.output, "only 0 pose(s) match")) << tight.output;
+  EXPECT_TRUE(has(tight.output, "trajectory.txt against")) << tight.output;
+}
+
+// Ground-truth frames (gray, 8-bit exact) and renders of some of them.
+void write_frames(const TempDir& dir) {
+  std::filesystem::create_directories(dir / "seq/frames");
+  std::filesystem::create_directories(dir / "run/renders");
+  std::string list, renders;
+  for (int k = 0; k < 5; ++k) {
+    std::vector<float> p(40 * 30);
+    for (size_t i = 0; i < p.size(); ++i) p[i] = static_cast<float>((i * 3 + static_cast<size_t>(k) * 17) % 180 + 30) / 255.0f;
+    const std::string name = "frames/f" + std::to_string(k) + ".png";
+    host::write_image(dir / "seq" / name, 40, 30, 1, p);
+    list += std::to_string(0.05 * k) + " " + name + "\n";
+    if (k % 2 == 0) {
+      for (float& v : p) v = v * 0.8f + 0.1f;  // a different response
+      host::write_image(dir / "run/renders" / ("r" + std::to_string(k) + ".png"), 40, 30, 1, p);
+      renders += std::to_string(0.05 * k + 0.001) + " renders/r" + std::to_string(k) + ".png\n";
+    }
+  }
+  dir.write("seq/images.txt", list);
+  dir.write("run/images.txt", renders);
+}
+
+TEST(CliEval, ImagesPsnrSsimWithColourCorrection) {
+  TempDir dir;
+  write_frames(dir);
+  const CliResult r = run_cli("eval --renders " + (dir / "run").string() + " --frames " +
+                              (dir / "seq/images.txt").string() + " --json " + (dir / "nvs.json").string() +
+                              " --report " + (dir / "nvs.html").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "images: 3 renders matched")) << r.output;
+  EXPECT_TRUE(has(r.output, "PSNR")) << r.output;
+  const nlohmann::json j = read_json(dir / "nvs.json")["images"];
+  EXPECT_EQ(j["matched"], 3);
+  EXPECT_EQ(j["per_frame"].size(), 3u);
+  EXPECT_GT(j["psnr_corrected"].get<double>(), j["psnr"].get<double>());
+  EXPECT_LE(j["ssim"].get<double>(), 1.0);
+  EXPECT_EQ(j["psnr_cap_db"], 100.0);
+  std::ifstream html(dir / "nvs.html");
+  const std::string page{std::istreambuf_iterator<char>(html), std::istreambuf_iterator<char>()};
+  EXPECT_TRUE(has(page, "data:image/png;base64,"));
+  EXPECT_FALSE(has(page, "http"));
+  // Both evaluations in one run.
+  const TrajectoryFiles f = write_trajectories(dir);
+  const CliResult both = run_cli("eval --est " + f.est.string() + " --gt " + f.gt.string() + " --renders " +
+                                 (dir / "run/images.txt").string() + " --frames " + (dir / "seq/images.txt").string());
+  EXPECT_EQ(both.exit_code, 0) << both.output;
+  EXPECT_TRUE(has(both.output, "ATE rmse") && has(both.output, "SSIM")) << both.output;
+}
+
+TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
+  TempDir dir;
+  write_frames(dir);
+  const TrajectoryFiles f = write_trajectories(dir);
+  dir.write("bad.txt", "# t tx ty tz qx qy qz qw\n0 0 0 0 0 0 0 1\n0.1 0 0 x 0 0 0 1\n");
+  dir.write("two.txt", "0 0 0 0 0 0 0 1\n0.05 1 0 0 0 0 0 1\n");
+  dir.write("run/bad_list.txt", "0.0 renders/r0.png\nlate\n");
+  dir.write("run/late.txt", "9.0 renders/r0.png\n");
+  dir.write("run/missing.txt", "0.0 renders/nothing.png\n");
+  host::write_image(dir / "run/renders/big.png", 80, 60, 1, std::vector<float>(80 * 60, 0.5f));
+  dir.write("run/big.txt", "0.0 renders/big.png\n");
+  const std::string json = " --json " + (dir / "out.json").string();
+  const std::string frames = " --frames " + (dir / "seq/images.txt").string();
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {"eval" + json, "nothing to evaluate"},
+      {"eval --est " + f.est.string() + json, "--est needs --gt"},
+      {"eval --renders " + (dir / "run").string() + json, "--renders needs --frames"},
+      {"eval --est " + (dir / "none.txt").string() + " --gt " + f.gt.string() + json, "none.txt"},
+      {"eval --est " + (dir / "bad.txt").string() + " --gt " + f.gt.string() + json, "bad.txt:3:"},
+      {"eval --est " + (dir / "two.txt").string() + " --gt " + f.gt.string() + json, "at least 3"},
+      {"eval --align affine --est " + f.est.string() + " --gt " + f.gt.string() + json, "'affine'"},
+      {"eval --max-dt -1 --est " + f.est.string() + " --gt " + f.gt.string() + json, "--max-dt"},
+      {"eval --renders " + (dir / "run/bad_list.txt").string() + frames + json, "bad_list.txt:2:"},
+      {"eval --renders " + (dir / "run/late.txt").string() + frames + json, "no render lies within"},
+      {"eval --renders " + (dir / "run/missing.txt").string() + frames + json, "nothing.png"},
+      {"eval --renders " + (dir / "run/big.txt").string() + frames + json, "is 80x60 but frame"},
+      {"eval --renders " + (dir / "run").string() + " --frames " + (dir / "seq/none.txt").string() + json, "none.txt"},
+      {"eval --est " + f.est.string() + " --gt " + f.gt.string() + " --json " + (dir / "no/dir/x.json").string(),
+       "does not exist"},
+  };
+  for (const Case& c : cases) {
+    const CliResult r = run_cli(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args << "\n" << r.output;
+    EXPECT_TRUE(has(r.output, c.expected)) << c.args << "\nexpected '" << c.expected << "' in:\n" << r.output;
+    EXPECT_FALSE(has(r.output, "terminate called")) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.json")) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace e2egs::testing

@@ -1,0 +1,179 @@
+// e2egs eval: trajectory accuracy (ATE, as evo_ape) and novel-view quality (PSNR raw and with
+// EventNeRF's colour correction, SSIM) of a reconstruction against ground truth.
+
+#include "host/eval/image_eval.hpp"
+#include "host/eval/trajectory_metrics.hpp"
+#include "host/geometry/trajectory.hpp"
+#include "host/io/atomic_write.hpp"
+#include "host/io/input_error.hpp"
+#include "host/report/report_html.hpp"
+#include "tools/commands.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+
+namespace e2egs::tools {
+namespace {
+
+// Frames shown in the HTML report: evenly spaced over the matched ones.
+constexpr size_t kReportFrames = 8;
+
+struct EvalOptions {
+  std::filesystem::path est, gt, renders, frames, json, report;
+  std::string align = "sim3";
+  double max_dt = 0.01;
+};
+
+nlohmann::json trajectory_json(const EvalOptions& o, const host::Trajectory& est, const host::Trajectory& gt,
+                               const host::AteResult& a) {
+  nlohmann::json errors = nlohmann::json::array();
+  for (const host::PoseError& e : a.errors)
+    errors.push_back({{"t", e.t_estimate}, {"t_groundtruth", e.t_groundtruth}, {"error", e.error}});
+  nlohmann::json rotation = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) rotation.push_back({a.rotation(i, 0), a.rotation(i, 1), a.rotation(i, 2)});
+  return {{"estimate", o.est.string()},
+          {"groundtruth", o.gt.string()},
+          {"alignment", std::string(host::alignment_name(a.alignment))},
+          {"max_dt", o.max_dt},
+          {"estimate_poses", est.size()},
+          {"groundtruth_poses", gt.size()},
+          {"matched", a.matched},
+          {"ate", {{"rmse", a.rmse}, {"mean", a.mean}, {"median", a.median}, {"max", a.max}, {"min", a.min},
+                   {"std", a.stddev}}},
+          {"scale", a.scale},
+          {"rotation", rotation},
+          {"translation", {a.translation.x(), a.translation.y(), a.translation.z()}},
+          {"groundtruth_length", a.groundtruth_length},
+          {"matched_groundtruth_length", a.matched_groundtruth_length},
+          {"errors", errors}};
+}
+
+nlohmann::json images_json(const EvalOptions& o, const std::filesystem::path& render_list,
+                           const host::ImageEvaluation& e) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (const host::FrameScore& f : e.frames)
+    frames.push_back({{"t", f.t_render}, {"t_groundtruth", f.t_groundtruth}, {"render", f.render.string()},
+                      {"groundtruth", f.groundtruth.string()}, {"psnr", f.psnr}, {"psnr_corrected", f.psnr_corrected},
+                      {"ssim", f.ssim}, {"ssim_corrected", f.ssim_corrected}});
+  return {{"renders", render_list.string()},
+          {"frames", o.frames.string()},
+          {"max_dt", o.max_dt},
+          {"render_count", e.renders},
+          {"frame_count", e.groundtruth_frames},
+          {"matched", e.matched},
+          {"psnr", e.psnr},
+          {"psnr_corrected", e.psnr_corrected},
+          {"ssim", e.ssim},
+          {"ssim_corrected", e.ssim_corrected},
+          {"psnr_cap_db", host::kPsnrCapDb},
+          {"colour_correction", {{"slope", e.correction.slope}, {"offset", e.correction.offset}}},
+          {"per_frame", frames}};
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  host::write_atomically(path, [&](const std::filesystem::path& temporary) {
+    std::FILE* f = std::fopen(temporary.c_str(), "w");
+    if (!f) host::throw_in_file(path, fmt::format("cannot create: {}", std::strerror(errno)));
+    std::fwrite(text.data(), 1, text.size(), f);
+    const bool failed = std::ferror(f) != 0;
+    if (std::fclose(f) != 0 || failed) host::throw_in_file(path, fmt::format("cannot write: {}", std::strerror(errno)));
+  });
+}
+
+void run_eval(const EvalOptions& o) {
+  using host::InputError;
+  const bool trajectory = !o.est.empty() || !o.gt.empty();
+  const bool images = !o.renders.empty() || !o.frames.empty();
+  if (!trajectory && !images)
+    throw InputError("nothing to evaluate: give --est and --gt (trajectory), --renders and --frames (images), or both");
+  if (trajectory && (o.est.empty() || o.gt.empty()))
+    throw InputError(o.est.empty() ? "--gt needs --est" : "--est needs --gt");
+  if (images && (o.renders.empty() || o.frames.empty()))
+    throw InputError(o.renders.empty() ? "--frames needs --renders" : "--renders needs --frames");
+  if (!(o.max_dt >= 0)) throw InputError(fmt::format("--max-dt must be >= 0, got {}", o.max_dt));
+  const host::Alignment alignment = host::parse_alignment(o.align);
+  if (!o.json.empty()) host::check_writable(o.json);
+  if (!o.report.empty()) host::check_writable(o.report);
+
+  nlohmann::json json = nlohmann::json::object();
+  host::ReportData report;
+  if (trajectory) {
+    const host::Trajectory est = host::read_tum(o.est), gt = host::read_tum(o.gt);
+    host::AteResult a;
+    try {
+      a = host::compute_ate(est, gt, {alignment, o.max_dt});
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{} against {}: {}", o.est.string(), o.gt.string(), e.what()));
+    }
+    fmt::print("trajectory: {} poses matched within {} s (estimate {}, ground truth {}), alignment {}", a.matched,
+               o.max_dt, est.size(), gt.size(), host::alignment_name(a.alignment));
+    if (a.alignment == host::Alignment::Sim3) fmt::print(" (scale {:.6g})", a.scale);
+    fmt::print("\nATE rmse {:.6g} mean {:.6g} median {:.6g} max {:.6g} min {:.6g} std {:.6g} "
+               "(ground-truth length {:.6g})\n",
+               a.rmse, a.mean, a.median, a.max, a.min, a.stddev, a.groundtruth_length);
+    json["trajectory"] = trajectory_json(o, est, gt, a);
+    host::add_trajectory_evaluation(report, a);
+  }
+  if (images) {
+    std::error_code ec;
+    const std::filesystem::path list =
+        std::filesystem::is_directory(o.renders, ec) ? o.renders / "images.txt" : o.renders;
+    const host::ImageEvaluation e = host::evaluate_renders(list, o.frames, o.max_dt);
+    fmt::print("images: {} renders matched within {} s (renders {}, ground-truth frames {})\n", e.matched, o.max_dt,
+               e.renders, e.groundtruth_frames);
+    fmt::print("PSNR {:.4f} dB, colour-corrected {:.4f} dB (A {:.6g}, B {:.6g}); SSIM {:.4f}, colour-corrected {:.4f}\n",
+               e.psnr, e.psnr_corrected, e.correction.slope, e.correction.offset, e.ssim, e.ssim_corrected);
+    json["images"] = images_json(o, list, e);
+    report.metrics.emplace_back("frames matched", fmt::format("{}", e.matched));
+    report.metrics.emplace_back("PSNR (dB)", fmt::format("{:.4f}", e.psnr));
+    report.metrics.emplace_back("PSNR, colour-corrected (dB)", fmt::format("{:.4f}", e.psnr_corrected));
+    report.metrics.emplace_back("SSIM", fmt::format("{:.4f}", e.ssim));
+    report.metrics.emplace_back("SSIM, colour-corrected", fmt::format("{:.4f}", e.ssim_corrected));
+    const size_t shown = std::min(kReportFrames, e.frames.size());
+    for (size_t k = 0; k < shown; ++k) {
+      const host::FrameScore& f = e.frames[k * e.frames.size() / shown];
+      report.images.push_back({fmt::format("t = {:.3f} s, PSNR {:.2f} dB", f.t_render, f.psnr),
+                               {{}, f.render},
+                               {{}, f.groundtruth}});
+    }
+  }
+  if (!o.json.empty()) write_text(o.json, json.dump(2) + "\n");
+  if (!o.report.empty()) {
+    report.title = "E2EGS evaluation";
+    host::write_report_html(o.report, report);
+  }
+}
+
+}  // namespace
+
+void register_eval(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  auto* command = app.add_subcommand("eval", "Trajectory error (ATE) and render quality (PSNR, SSIM) against ground truth");
+  command->footer(
+      "Trajectory: TUM files; poses paired by nearest timestamp within --max-dt (evo's association),\n"
+      "positions aligned by Umeyama (sim3: rotation, translation, scale, as IncEventGS reports), and\n"
+      "the RMSE, mean, median, max, min and std of the position errors, as evo_ape prints them.\n"
+      "Images: --frames is an images.txt ('timestamp relative/path' lines, paths relative to the\n"
+      "list); --renders is a folder with its own images.txt (the layout 'e2egs render' and 'run' are\n"
+      "to write) or such a list. Renders are paired with frames by nearest timestamp; PSNR raw and after\n"
+      "EventNeRF's linear colour correction (one fit over all pairs in log(x^2.2 + 0.1)), SSIM (11x11\n"
+      "Gaussian, sigma 1.5, valid windows). PSNR of identical images is capped at 100 dB.\n"
+      "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp.");
+  command->add_option("--est", o->est, "Estimated trajectory (TUM)");
+  command->add_option("--gt", o->gt, "Ground-truth trajectory (TUM)");
+  command->add_option("--align", o->align, "Alignment: se3, sim3 or none")->capture_default_str();
+  command->add_option("--max-dt", o->max_dt, "Largest timestamp difference of a pair, seconds")->capture_default_str();
+  command->add_option("--renders", o->renders, "Folder of renders with an images.txt (or the list itself)");
+  command->add_option("--frames", o->frames, "Ground-truth images.txt");
+  command->add_option("--json", o->json, "Write every number (with per-pose and per-frame values) as JSON");
+  command->add_option("--report", o->report, "Write a self-contained HTML report (plots, metrics, image pairs)");
+  command->callback([o] { run_eval(*o); });
+}
+
+}  // namespace e2egs::tools
