@@ -116,6 +116,8 @@ std::vector<std::string_view> words(std::string_view line) {
 }
 
 Header parse_header(const std::filesystem::path& path, std::string_view text) {
+  if (text.substr(0, 4) != "ply\n" && text.substr(0, 5) != "ply\r\n")
+    throw_in_file(path, "not a PLY file (the first line is not 'ply')");
   Header h;
   size_t pos = 0, number = 0;
   bool format_seen = false, ended = false;
@@ -126,11 +128,8 @@ Header parse_header(const std::filesystem::path& path, std::string_view text) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     pos = newline + 1;
     ++number;
+    if (number == 1) continue;  // "ply", checked above
     const auto w = words(line);
-    if (number == 1) {
-      if (w.size() != 1 || w[0] != "ply") throw_in_file(path, "not a PLY file (the first line is not 'ply')");
-      continue;
-    }
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "format") {
       if (w.size() != 3 || w[2] != "1.0") throw_at_line(path, number, "expected 'format <encoding> 1.0'");

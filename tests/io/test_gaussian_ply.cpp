@@ -153,6 +153,8 @@ TEST(GaussianPly, BadHeadersAreNamed) {
   };
   const std::vector<Case> cases = {
       {"PLY\n" + fmt.substr(4) + "element vertex 0\n" + props + "end_header\n", {"not a PLY file"}},
+      {"\x89PNG\r\n\x1a", {"not a PLY file"}},
+      {"", {"not a PLY file"}},
       {fmt + "element vertex 0\n" + props, {"no 'end_header'"}},
       {"ply\nelement vertex 0\n" + props + "end_header\n", {"no 'format'"}},
       {"ply\nformat binary_big_endian 1.0\nend_header\n", {":2:", "big-endian"}},
