@@ -53,7 +53,8 @@ struct DensifySettings {
   // opacities to 0.01, and a threshold above that would prune every Gaussian that has not
   // recovered by the next densify step. In [0, 1); 0 prunes nothing on opacity.
   float min_opacity = 0.005f;
-  // Prune when the max scale exceeds this fraction of the extent (3DGS: 0.1); infinity: never.
+  // Prune when the max scale exceeds this fraction of the extent; infinity: never. 3DGS: 0.1, tested
+  // only once the first opacity reset has passed (with the screen test).
   float max_world_scale_fraction = 0.1f;
   // Prune when the largest screen radius seen exceeds this many pixels; 0: never (3DGS: 20,
   // once the first opacity reset has passed).

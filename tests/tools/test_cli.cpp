@@ -66,7 +66,7 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_TRUE(contains(version.output, "e2egs ")) << version.output;
   for (const char* sub : {"", "devices", "accumulate", "simulate", "edges", "bench", "bench primitives",
-                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality"}) {
+                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality", "bench optim"}) {
     const CliRun help = run(std::string(sub) + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_TRUE(contains(help.output, "Usage")) << sub << ": " << help.output;
