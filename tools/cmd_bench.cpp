@@ -142,6 +142,7 @@ void register_bench(CLI::App& app) {
   register_bench_simulate(*bench);
   register_bench_edge_quality(*bench);
   register_bench_edges(*bench);
+  register_bench_loss(*bench);
 }
 
 }  // namespace e2egs::tools

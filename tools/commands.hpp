@@ -22,6 +22,7 @@ void register_bench_readers(CLI::App& bench);
 void register_bench_simulate(CLI::App& bench);
 void register_bench_edge_quality(CLI::App& bench);
 void register_bench_edges(CLI::App& bench);
+void register_bench_loss(CLI::App& bench);
 void register_simulate(CLI::App& app);
 void register_edges(CLI::App& app);
 

@@ -1,0 +1,129 @@
+#ifndef E2EGS_SHADERS_LOSS_LOSS_SHARED_H
+#define E2EGS_SHADERS_LOSS_LOSS_SHARED_H
+// Event synthesis and the E2EGS loss with its backward pass, in the conventions of the CPU oracle
+// tests/reference/loss_reference.hpp (lin-log / log transforms, edge-weighted L2 with
+// w = 1 + beta M, 11 x 11 Gaussian SSIM with zero padding, |Omega| normalisation).
+//
+// Three kernels per evaluation, each over LOSS_TILE x LOSS_TILE pixel tiles:
+//   forward   E_hat = L(I1) - L(I0) (recomputed on the tile's 5 px halo), mask, the five
+//             statistics blurred separably in shared memory, per-pixel SSIM and its partials;
+//             writes the scratch planes and one LossPartial per tile (fixed-order tree sums)
+//   finalize  one workgroup sums the tile partials in a fixed order into one LossResult slot:
+//             deterministic, no float atomics, |Omega| an exact integer count
+//   backward  blurs the three SSIM partial planes (the zero-padded symmetric blur is its own
+//             adjoint), adds the L2 term, divides by |Omega| read from the result slot, and
+//             writes dL/dI0, dL/dI1 through L'
+//
+// Buffers bind from an offset rounded down to 256 bytes (the largest minStorageBufferOffsetAlignment
+// Vulkan allows) and the kernels add the remaining element offset from the push constants: plane
+// offsets such as width * height * 4 need not meet a device's alignment.
+
+#include "common/shared.h"
+
+#define LOSS_TILE 16
+#define LOSS_WORKGROUP_SIZE (LOSS_TILE * LOSS_TILE)
+#define LOSS_SSIM_RADIUS 5
+#define LOSS_SSIM_TAPS (2 * LOSS_SSIM_RADIUS + 1)
+#define LOSS_SSIM_C1 (0.01 * 0.01)
+#define LOSS_SSIM_C2 (0.03 * 0.03)
+#define LOSS_FINALIZE_WORKGROUP_SIZE 256
+
+// LossForwardPush::log_mode, LossBackwardPush::log_mode
+#define LOSS_LOG_LINLOG 0u  // x = 255 I; x ln(20) / 20 below x = 20, ln x from 20 up
+#define LOSS_LOG_PLAIN 1u   // log(epsilon + I)
+#define LOSS_LINLOG_KNEE 20.0  // on the 0..255 scale
+
+// Scratch planes, float[plane][height][width].
+#define LOSS_PLANE_EVENTS_HAT 0  // E_hat
+#define LOSS_PLANE_MASK 1        // m: 1.0 counted, 0.0 not
+#define LOSS_PLANE_D_EDGE 2      // m 2 w (E_hat - E), |Omega| not yet divided out (0 where m = 0)
+#define LOSS_PLANE_D_MU 3        // -m dS/dmu_b
+#define LOSS_PLANE_D_SBB 4       // -m dS/ds_bb
+#define LOSS_PLANE_D_SAB 5       // -m dS/ds_ab
+#define LOSS_PLANES 6
+
+// forward
+#define LOSS_FORWARD_BINDING_INTENSITY0 0
+#define LOSS_FORWARD_BINDING_INTENSITY1 1
+#define LOSS_FORWARD_BINDING_ALPHA0 2
+#define LOSS_FORWARD_BINDING_ALPHA1 3
+#define LOSS_FORWARD_BINDING_EVENTS 4
+#define LOSS_FORWARD_BINDING_EDGES 5
+#define LOSS_FORWARD_BINDING_PLANES 6
+#define LOSS_FORWARD_BINDING_PARTIALS 7
+// finalize
+#define LOSS_FINALIZE_BINDING_PARTIALS 0
+#define LOSS_FINALIZE_BINDING_RESULTS 1
+// backward
+#define LOSS_BACKWARD_BINDING_PLANES 0
+#define LOSS_BACKWARD_BINDING_EVENTS 1
+#define LOSS_BACKWARD_BINDING_INTENSITY0 2
+#define LOSS_BACKWARD_BINDING_INTENSITY1 3
+#define LOSS_BACKWARD_BINDING_RESULTS 4
+#define LOSS_BACKWARD_BINDING_GRAD0 5
+#define LOSS_BACKWARD_BINDING_GRAD1 6
+
+SHARED_BEGIN
+// The normalised 11-tap Gaussian (sigma 1.5) and the lin-log branch point, shared by the passes.
+struct LossTransform {
+  uint log_mode;     // LOSS_LOG_*
+  float knee;        // lin-log: I < knee exactly when 255 I < 20 in exact arithmetic
+  float epsilon;     // log: L = log(epsilon + I)
+  float taps[LOSS_SSIM_TAPS];
+};
+
+struct LossForwardPush {
+  uint width, height;
+  uint tiles_x;
+  uint border;            // counted: border <= x < width - border, same for y
+  float alpha_threshold;  // > 0: counted only where both alphas exceed it
+  float beta;             // 0: the edge map is not read
+  // Element offsets within the bound ranges (see the top of this file).
+  uint intensity0, intensity1, alpha0, alpha1, events, edges;
+  LossTransform transform;
+};
+
+struct LossBackwardPush {
+  uint width, height;
+  float lambda;
+  float weight;  // multiplies both gradients (e.g. 1 / windows)
+  uint slot;     // LossResult whose |Omega| normalises the gradients
+  uint intensity0, intensity1, events, grad0, grad1;  // element offsets
+  LossTransform transform;
+};
+
+struct LossFinalizePush {
+  uint tiles;
+  uint slot;
+  float lambda;
+};
+
+// Per-tile sums of the forward pass.
+struct LossPartial {
+  float edge;   // sum of m w (E_hat - E)^2
+  float dssim;  // sum of m (1 - SSIM)
+  uint pixels;  // sum of m
+  uint reserved;
+};
+
+// One loss evaluation; |Omega| = 0 gives zeros everywhere.
+struct LossResult {
+  float total;   // (1 - lambda) edge + lambda dssim
+  float edge;    // L_edge
+  float dssim;   // L_dssim = 1 - mean SSIM over Omega
+  uint pixels;   // |Omega|, exact
+};
+SHARED_END
+SHARED_CHECK_SIZE(LossTransform, 56);
+SHARED_CHECK_OFFSET(LossTransform, taps, 12);
+SHARED_CHECK_SIZE(LossForwardPush, 104);
+SHARED_CHECK_OFFSET(LossForwardPush, intensity0, 24);
+SHARED_CHECK_OFFSET(LossForwardPush, transform, 48);
+SHARED_CHECK_SIZE(LossBackwardPush, 96);
+SHARED_CHECK_OFFSET(LossBackwardPush, transform, 40);
+SHARED_CHECK_SIZE(LossFinalizePush, 12);
+SHARED_CHECK_SIZE(LossPartial, 16);
+SHARED_CHECK_SIZE(LossResult, 16);
+SHARED_CHECK_OFFSET(LossResult, pixels, 12);
+
+#endif
