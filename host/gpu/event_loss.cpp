@@ -94,33 +94,28 @@ EventLoss::EventLoss(const engine::Context& context, engine::PipelineCache& cach
       tiles_y_((height + LOSS_TILE - 1) / LOSS_TILE),
       forward_(cache.get({"loss/forward", 8, sizeof(shared::LossForwardPush)})),
       finalize_(cache.get({"loss/finalize", 2, sizeof(shared::LossFinalizePush)})),
-      backward_(cache.get({"loss/backward", 7, sizeof(shared::LossBackwardPush)})) {
+      backward_(cache.get({"loss/backward", 8, sizeof(shared::LossBackwardPush)})) {
   if (width == 0 || height == 0) fail(fmt::format("image size {}x{} is empty", width, height));
-  const VkDeviceSize scratch = LOSS_PLANES * plane_bytes(width, height);
-  if (scratch > context.info().max_storage_buffer_range)
-    fail(fmt::format("{}x{} needs {} bytes of scratch planes, more than the device's storage-buffer range {}", width,
-                     height, scratch, context.info().max_storage_buffer_range));
+  const VkDeviceSize terms = LOSS_TERM_COMPONENTS * sizeof(float) * (VkDeviceSize{width} * height + VkDeviceSize{tiles_x_} * tiles_y_);
+  if (terms > context.info().max_storage_buffer_range)
+    fail(fmt::format("{}x{} needs {} bytes of scratch, more than the device's storage-buffer range {}", width, height,
+                     terms, context.info().max_storage_buffer_range));
   const auto& limits = context.info().max_workgroup_count;
   if (tiles_x_ > limits[0] || tiles_y_ > limits[1])
     fail(fmt::format("{}x{} needs {}x{} workgroups, beyond the device's limit", width, height, tiles_x_, tiles_y_));
-  planes_ = engine::Buffer(context, scratch, engine::MemoryUsage::Device, "loss planes");
-  partials_ = engine::device_buffer<shared::LossPartial>(context, size_t{tiles_x_} * tiles_y_, "loss tile partials");
+  pixels_ = engine::device_buffer<float>(context, LOSS_PIXEL_COMPONENTS * pixels(), "loss E_hat and mask");
+  terms_ = engine::Buffer(context, terms, engine::MemoryUsage::Device, "loss terms and tile sums");
 }
 
-BufferRange EventLoss::plane(uint32_t index) const {
-  const VkDeviceSize bytes = plane_bytes(width_, height_);
-  return BufferRange(planes_, index * bytes, bytes);
+std::vector<float> EventLoss::download_pixel_component(uint32_t component) const {
+  const std::vector<float> all = engine::download<float>(context_, pixels_, LOSS_PIXEL_COMPONENTS * pixels());
+  std::vector<float> out(pixels());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = all[LOSS_PIXEL_COMPONENTS * i + component];
+  return out;
 }
 
-BufferRange EventLoss::events_hat() const { return plane(LOSS_PLANE_EVENTS_HAT); }
-BufferRange EventLoss::mask() const { return plane(LOSS_PLANE_MASK); }
-
-std::vector<float> EventLoss::download_events_hat() const {
-  return engine::download<float>(context_, planes_, pixels(), events_hat().offset);
-}
-std::vector<float> EventLoss::download_mask() const {
-  return engine::download<float>(context_, planes_, pixels(), mask().offset);
-}
+std::vector<float> EventLoss::download_events_hat() const { return download_pixel_component(0); }
+std::vector<float> EventLoss::download_mask() const { return download_pixel_component(1); }
 
 void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, const EventLossOutputs& out,
                        const EventLossSettings& s, uint32_t slot, float gradient_weight) {
@@ -183,7 +178,7 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
   const Bound results = bind(out.results, result_bytes * (VkDeviceSize{slot} + 1), result_bytes);
   const uint32_t result_index = results.element + slot;
   const shared::LossTransform transform = transform_push(s);
-  const BufferRange planes(planes_), partials(partials_);
+  const BufferRange pixel_scratch(pixels_), terms(terms_);
   const engine::Groups tiles{tiles_x_, tiles_y_, 1};
 
   {
@@ -192,11 +187,12 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
     const shared::LossForwardPush push{width_,    height_,    tiles_x_,   s.border,      s.alpha_threshold,
                                        s.beta,    i0.element, i1.element, a0.element,    a1.element,
                                        events.element, edges.element, transform};
-    batch.dispatch(forward_, {i0.range, i1.range, a0.range, a1.range, events.range, edges.range, planes, partials},
-                   push, tiles);
+    batch.dispatch(forward_,
+                   {i0.range, i1.range, a0.range, a1.range, events.range, edges.range, pixel_scratch, terms}, push,
+                   tiles);
     batch.barrier();
-    batch.dispatch(finalize_, {partials, results.range}, shared::LossFinalizePush{tiles_x_ * tiles_y_, result_index, s.lambda},
-                   engine::Groups{1, 1, 1});
+    const shared::LossFinalizePush finalize{width_ * height_, tiles_x_ * tiles_y_, result_index, s.lambda};
+    batch.dispatch(finalize_, {terms, results.range}, finalize, engine::Groups{1, 1, 1});
     batch.barrier();
   }
   if (!backward) return;
@@ -206,7 +202,8 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
     const shared::LossBackwardPush push{width_,     height_,        s.lambda,   gradient_weight, result_index,
                                         i0.element, i1.element,     events.element, g0.element,  g1.element,
                                         transform};
-    batch.dispatch(backward_, {planes, events.range, i0.range, i1.range, results.range, g0.range, g1.range}, push,
+    batch.dispatch(backward_,
+                   {terms, pixel_scratch, events.range, i0.range, i1.range, results.range, g0.range, g1.range}, push,
                    tiles);
     batch.barrier();
   }

@@ -74,22 +74,22 @@ class EventLoss {
   size_t pixels() const noexcept { return size_t{width_} * height_; }
 
   // E_hat and the mask (1.0 counted, 0.0 not) of the last recorded evaluation, valid once its batch
-  // has run and until the next evaluation runs.
-  engine::BufferRange events_hat() const;
-  engine::BufferRange mask() const;
+  // has run and until the next evaluation runs; width * height floats each (synchronous).
   std::vector<float> download_events_hat() const;
   std::vector<float> download_mask() const;
+  // The same on the device: vec2 (E_hat, m) per pixel, row-major.
+  const engine::Buffer& events_hat_and_mask() const noexcept { return pixels_; }
 
  private:
-  engine::BufferRange plane(uint32_t index) const;
+  std::vector<float> download_pixel_component(uint32_t component) const;
 
   const engine::Context& context_;
   uint32_t width_, height_, tiles_x_, tiles_y_;
   const engine::ComputePipeline& forward_;
   const engine::ComputePipeline& finalize_;
   const engine::ComputePipeline& backward_;
-  engine::Buffer planes_;    // float[LOSS_PLANES][pixels], see loss_shared.h
-  engine::Buffer partials_;  // LossPartial per tile
+  engine::Buffer pixels_;  // vec2 per pixel (loss_shared.h)
+  engine::Buffer terms_;   // vec4 per pixel, then one per tile
 };
 
 // `count` LossResult elements from `results` (any buffer; synchronous, for tests and tools).

@@ -7,7 +7,7 @@
 #include "loss/loss_shared.h"
 
 layout(local_size_x = LOSS_FINALIZE_WORKGROUP_SIZE) in;
-layout(std430, binding = LOSS_FINALIZE_BINDING_PARTIALS) readonly buffer Partials { LossPartial partials[]; };
+layout(std430, binding = LOSS_FINALIZE_BINDING_TERMS) readonly buffer Terms { vec4 terms[]; };
 layout(std430, binding = LOSS_FINALIZE_BINDING_RESULTS) writeonly buffer Results { LossResult results[]; };
 layout(push_constant) uniform Push { LossFinalizePush pc; };
 
@@ -20,9 +20,10 @@ void main() {
   float edge = 0.0, dssim = 0.0;
   uint pixels = 0;
   for (uint i = lid; i < pc.tiles; i += LOSS_FINALIZE_WORKGROUP_SIZE) {
-    edge += partials[i].edge;
-    dssim += partials[i].dssim;
-    pixels += partials[i].pixels;
+    const vec4 partial = terms[pc.pixels + i];
+    edge += partial.x;
+    dssim += partial.y;
+    pixels += uint(partial.z);
   }
   s_edge[lid] = edge;
   s_dssim[lid] = dssim;

@@ -3,28 +3,32 @@
 // than read from a previous pass: two extra logs per halo pixel cost less than another pass over
 // memory on bandwidth-bound devices. Pixels outside the image enter the blurs as zeros.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #include "loss/loss_shared.h"
 #include "loss/loss_common.glsl"
 
 #define R LOSS_SSIM_RADIUS
 #define SPAN (LOSS_TILE + 2 * R)
+#define WINDOW (LOSS_BLOCK + 2 * R)  // inputs one item reads for LOSS_BLOCK outputs
+#define STRIPS (LOSS_TILE / LOSS_BLOCK)
 
-layout(local_size_x = LOSS_TILE, local_size_y = LOSS_TILE) in;
+layout(local_size_x = LOSS_WORKGROUP_SIZE) in;
 layout(std430, binding = LOSS_FORWARD_BINDING_INTENSITY0) readonly buffer Intensity0 { float intensity0[]; };
 layout(std430, binding = LOSS_FORWARD_BINDING_INTENSITY1) readonly buffer Intensity1 { float intensity1[]; };
 layout(std430, binding = LOSS_FORWARD_BINDING_ALPHA0) readonly buffer Alpha0 { float alpha0[]; };
 layout(std430, binding = LOSS_FORWARD_BINDING_ALPHA1) readonly buffer Alpha1 { float alpha1[]; };
 layout(std430, binding = LOSS_FORWARD_BINDING_EVENTS) readonly buffer Events { float events[]; };
 layout(std430, binding = LOSS_FORWARD_BINDING_EDGES) readonly buffer Edges { float edges[]; };
-layout(std430, binding = LOSS_FORWARD_BINDING_PLANES) writeonly buffer Planes { float planes[]; };
-layout(std430, binding = LOSS_FORWARD_BINDING_PARTIALS) writeonly buffer Partials { LossPartial partials[]; };
+layout(std430, binding = LOSS_FORWARD_BINDING_PIXELS) writeonly buffer Pixels { vec2 pixels[]; };
+layout(std430, binding = LOSS_FORWARD_BINDING_TERMS) writeonly buffer Terms { vec4 terms[]; };
 layout(push_constant) uniform Push { LossForwardPush pc; };
 
-shared float s_a[SPAN * SPAN];  // E
-shared float s_b[SPAN * SPAN];  // E_hat
-shared float s_rows[5][SPAN * LOSS_TILE];  // horizontal blurs of a, b, a^2, b^2, ab
-shared float s_edge[LOSS_WORKGROUP_SIZE];
+// Packed, and each blur item computes LOSS_BLOCK outputs from registers (see loss_shared.h).
+shared vec2 s_ab[SPAN * SPAN];             // (E, E_hat), zero outside the image
+shared vec4 s_rows[SPAN * LOSS_TILE];      // horizontal blurs of (a, b, a^2, b^2)
+shared float s_rows_ab[SPAN * LOSS_TILE];  // and of ab
+shared float s_edge[LOSS_WORKGROUP_SIZE];  // per subgroup
 shared float s_dssim[LOSS_WORKGROUP_SIZE];
 shared uint s_pixels[LOSS_WORKGROUP_SIZE];
 
@@ -33,12 +37,44 @@ float events_hat(uint p) {
          log_intensity(intensity0[pc.intensity0 + p], pc.transform);
 }
 
-bool counted(int x, int y, uint p) {
+bool counted(ivec2 q, uint p) {
   const int b = int(pc.border);
-  if (x < b || y < b || x >= int(pc.width) - b || y >= int(pc.height) - b) return false;
+  if (q.x < b || q.y < b || q.x >= int(pc.width) - b || q.y >= int(pc.height) - b) return false;
   if (pc.alpha_threshold > 0.0)
     return alpha0[pc.alpha0 + p] > pc.alpha_threshold && alpha1[pc.alpha1 + p] > pc.alpha_threshold;
   return true;
+}
+
+// SSIM, its partials and the L2 term at one pixel from its blurred statistics; adds the pixel's
+// loss terms to the sums.
+void pixel(ivec2 q, vec4 blurred, float blurred_ab, vec2 centre, inout float edge_sum, inout float dssim_sum,
+           inout uint pixel_sum) {
+  const float mu_a = blurred.x, mu_b = blurred.y, saa = blurred.z, sbb = blurred.w, sab = blurred_ab;
+  const float a = centre.x, b = centre.y;
+  const uint p = uint(q.y) * pc.width + uint(q.x);
+  const bool keep = counted(q, p);
+  const float m = keep ? 1.0 : 0.0;
+
+  const float a1 = 2.0 * mu_a * mu_b + float(LOSS_SSIM_C1);
+  const float a2 = 2.0 * (sab - mu_a * mu_b) + float(LOSS_SSIM_C2);
+  const float b1 = mu_a * mu_a + mu_b * mu_b + float(LOSS_SSIM_C1);
+  const float b2 = (saa - mu_a * mu_a) + (sbb - mu_b * mu_b) + float(LOSS_SSIM_C2);
+  const float denominator = b1 * b2;
+  const float ssim = (a1 * a2) / denominator;
+  const float ds_dmu = (2.0 * mu_a * a2 - 2.0 * mu_a * a1) / denominator - ssim * (2.0 * mu_b / b1 - 2.0 * mu_b / b2);
+  const float ds_dsbb = -ssim / b2;
+  const float ds_dsab = 2.0 * a1 / denominator;
+
+  // Selects, not products with m, keep a masked pixel's NaN out of the L2 term; the SSIM
+  // partials are products, as in the oracle, so a NaN there reaches the neighbours' gradients.
+  const float weight = pc.beta == 0.0 ? 1.0 : 1.0 + pc.beta * edges[pc.edges + p];
+  const float diff = b - a;
+  edge_sum += keep ? weight * diff * diff : 0.0;
+  dssim_sum += keep ? 1.0 - ssim : 0.0;
+  pixel_sum += keep ? 1u : 0u;
+
+  pixels[p] = vec2(b, m);
+  terms[p] = vec4(keep ? 2.0 * weight * diff : 0.0, -m * ds_dmu, -m * ds_dsbb, -m * ds_dsab);
 }
 
 void main() {
@@ -54,91 +90,88 @@ void main() {
       a = events[pc.events + p];
       b = events_hat(p);
     }
-    s_a[i] = a;
-    s_b[i] = b;
+    s_ab[i] = vec2(a, b);
   }
   barrier();
 
-  for (uint i = lid; i < SPAN * LOSS_TILE; i += LOSS_WORKGROUP_SIZE) {
-    const uint row = i / LOSS_TILE, column = i % LOSS_TILE;
-    float ma = 0.0, mb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
-    for (uint k = 0; k < LOSS_SSIM_TAPS; ++k) {
-      const float t = pc.transform.taps[k];
-      const float a = s_a[row * SPAN + column + k], b = s_b[row * SPAN + column + k];
-      ma += t * a;
-      mb += t * b;
-      saa += t * (a * a);
-      sbb += t * (b * b);
-      sab += t * (a * b);
+  // Horizontal: item (row, strip) blurs LOSS_BLOCK consecutive columns of one row. Each input
+  // adds to the outputs whose window holds it, taps in ascending order as in the oracle.
+  if (lid < SPAN * STRIPS) {
+    const uint row = lid / STRIPS, column = (lid % STRIPS) * LOSS_BLOCK;
+    vec4 sums[LOSS_BLOCK];
+    float sums_ab[LOSS_BLOCK];
+    for (uint o = 0; o < LOSS_BLOCK; ++o) {
+      sums[o] = vec4(0.0);
+      sums_ab[o] = 0.0;
     }
-    s_rows[0][i] = ma;
-    s_rows[1][i] = mb;
-    s_rows[2][i] = saa;
-    s_rows[3][i] = sbb;
-    s_rows[4][i] = sab;
+    for (uint j = 0; j < WINDOW; ++j) {
+      const vec2 v = s_ab[row * SPAN + column + j];
+      const vec4 stats = vec4(v, v * v);
+      const float ab = v.x * v.y;
+      for (uint o = 0; o < LOSS_BLOCK; ++o) {
+        const uint k = j - o;  // wraps for j < o, which k < TAPS rejects
+        if (k < LOSS_SSIM_TAPS) {
+          sums[o] += pc.transform.taps[k] * stats;
+          sums_ab[o] += pc.transform.taps[k] * ab;
+        }
+      }
+    }
+    for (uint o = 0; o < LOSS_BLOCK; ++o) {
+      s_rows[row * LOSS_TILE + column + o] = sums[o];
+      s_rows_ab[row * LOSS_TILE + column + o] = sums_ab[o];
+    }
   }
   barrier();
 
-  const uvec2 local = gl_LocalInvocationID.xy;
-  const ivec2 q = tile + ivec2(local);
-  float edge_term = 0.0, dssim_term = 0.0;
-  uint pixel_term = 0;
-  if (all(lessThan(q, size))) {
-    float mu_a = 0.0, mu_b = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
-    for (uint k = 0; k < LOSS_SSIM_TAPS; ++k) {
-      const float t = pc.transform.taps[k];
-      const uint j = (local.y + k) * LOSS_TILE + local.x;
-      mu_a += t * s_rows[0][j];
-      mu_b += t * s_rows[1][j];
-      saa += t * s_rows[2][j];
-      sbb += t * s_rows[3][j];
-      sab += t * s_rows[4][j];
+  // Vertical: item (column, strip) blurs LOSS_BLOCK consecutive rows of one column, then does
+  // those pixels' SSIM and L2 terms.
+  float edge_sum = 0.0, dssim_sum = 0.0;
+  uint pixel_sum = 0;
+  if (lid < LOSS_TILE * STRIPS) {
+    const uint column = lid % LOSS_TILE, row = (lid / LOSS_TILE) * LOSS_BLOCK;
+    vec4 sums[LOSS_BLOCK];
+    float sums_ab[LOSS_BLOCK];
+    for (uint o = 0; o < LOSS_BLOCK; ++o) {
+      sums[o] = vec4(0.0);
+      sums_ab[o] = 0.0;
     }
-    const uint centre = (local.y + R) * SPAN + local.x + R;
-    const float a = s_a[centre], b = s_b[centre];
-    const uint p = uint(q.y) * pc.width + uint(q.x);
-    const bool keep = counted(q.x, q.y, p);
-    const float m = keep ? 1.0 : 0.0;
-
-    const float a1 = 2.0 * mu_a * mu_b + float(LOSS_SSIM_C1);
-    const float a2 = 2.0 * (sab - mu_a * mu_b) + float(LOSS_SSIM_C2);
-    const float b1 = mu_a * mu_a + mu_b * mu_b + float(LOSS_SSIM_C1);
-    const float b2 = (saa - mu_a * mu_a) + (sbb - mu_b * mu_b) + float(LOSS_SSIM_C2);
-    const float denominator = b1 * b2;
-    const float ssim = (a1 * a2) / denominator;
-    const float ds_dmu = (2.0 * mu_a * a2 - 2.0 * mu_a * a1) / denominator - ssim * (2.0 * mu_b / b1 - 2.0 * mu_b / b2);
-    const float ds_dsbb = -ssim / b2;
-    const float ds_dsab = 2.0 * a1 / denominator;
-
-    // Selects, not products with m, keep a masked pixel's NaN out of the L2 term; the SSIM
-    // partials are products, as in the oracle, so a NaN there reaches the neighbours' gradients.
-    const float weight = pc.beta == 0.0 ? 1.0 : 1.0 + pc.beta * edges[pc.edges + p];
-    const float diff = b - a;
-    edge_term = keep ? weight * diff * diff : 0.0;
-    dssim_term = keep ? 1.0 - ssim : 0.0;
-    pixel_term = keep ? 1u : 0u;
-
-    const uint n = pc.width * pc.height;
-    planes[LOSS_PLANE_EVENTS_HAT * n + p] = b;
-    planes[LOSS_PLANE_MASK * n + p] = m;
-    planes[LOSS_PLANE_D_EDGE * n + p] = keep ? 2.0 * weight * diff : 0.0;
-    planes[LOSS_PLANE_D_MU * n + p] = -m * ds_dmu;
-    planes[LOSS_PLANE_D_SBB * n + p] = -m * ds_dsbb;
-    planes[LOSS_PLANE_D_SAB * n + p] = -m * ds_dsab;
+    for (uint j = 0; j < WINDOW; ++j) {
+      const vec4 stats = s_rows[(row + j) * LOSS_TILE + column];
+      const float ab = s_rows_ab[(row + j) * LOSS_TILE + column];
+      for (uint o = 0; o < LOSS_BLOCK; ++o) {
+        const uint k = j - o;
+        if (k < LOSS_SSIM_TAPS) {
+          sums[o] += pc.transform.taps[k] * stats;
+          sums_ab[o] += pc.transform.taps[k] * ab;
+        }
+      }
+    }
+    for (uint o = 0; o < LOSS_BLOCK; ++o) {
+      const ivec2 q = tile + ivec2(column, row + o);
+      if (all(lessThan(q, size)))
+        pixel(q, sums[o], sums_ab[o], s_ab[(row + o + R) * SPAN + column + R], edge_sum, dssim_sum, pixel_sum);
+    }
   }
 
-  s_edge[lid] = edge_term;
-  s_dssim[lid] = dssim_term;
-  s_pixels[lid] = pixel_term;
+  // Tile sums: subgroup sums, then the subgroups in index order, all in a fixed order.
+  edge_sum = subgroupAdd(edge_sum);
+  dssim_sum = subgroupAdd(dssim_sum);
+  pixel_sum = subgroupAdd(pixel_sum);
+  if (subgroupElect()) {
+    s_edge[gl_SubgroupID] = edge_sum;
+    s_dssim[gl_SubgroupID] = dssim_sum;
+    s_pixels[gl_SubgroupID] = pixel_sum;
+  }
   barrier();
-  for (uint stride = LOSS_WORKGROUP_SIZE / 2; stride > 0; stride /= 2) {
-    if (lid < stride) {
-      s_edge[lid] += s_edge[lid + stride];
-      s_dssim[lid] += s_dssim[lid + stride];
-      s_pixels[lid] += s_pixels[lid + stride];
+  if (lid == 0) {
+    vec4 partial = vec4(0.0);
+    uint count = 0;
+    for (uint s = 0; s < gl_NumSubgroups; ++s) {
+      partial.x += s_edge[s];
+      partial.y += s_dssim[s];
+      count += s_pixels[s];
     }
-    barrier();
+    partial.z = float(count);
+    terms[pc.width * pc.height + gl_WorkGroupID.y * pc.tiles_x + gl_WorkGroupID.x] = partial;
   }
-  if (lid == 0)
-    partials[gl_WorkGroupID.y * pc.tiles_x + gl_WorkGroupID.x] = LossPartial(s_edge[0], s_dssim[0], s_pixels[0], 0u);
 }

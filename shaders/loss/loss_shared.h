@@ -7,12 +7,16 @@
 // Three kernels per evaluation, each over LOSS_TILE x LOSS_TILE pixel tiles:
 //   forward   E_hat = L(I1) - L(I0) (recomputed on the tile's 5 px halo), mask, the five
 //             statistics blurred separably in shared memory, per-pixel SSIM and its partials;
-//             writes the scratch planes and one LossPartial per tile (fixed-order tree sums)
+//             writes the pixel and term scratch and one partial sum per tile
 //   finalize  one workgroup sums the tile partials in a fixed order into one LossResult slot:
 //             deterministic, no float atomics, |Omega| an exact integer count
 //   backward  blurs the three SSIM partial planes (the zero-padded symmetric blur is its own
 //             adjoint), adds the L2 term, divides by |Omega| read from the result slot, and
 //             writes dL/dI0, dL/dI1 through L'
+//
+// Scratch is interleaved per pixel (vec2, vec4) and each blur work item produces LOSS_BLOCK
+// outputs from registers: on CPU devices (lavapipe) every buffer or shared-memory access is a
+// loop over the SIMD lanes, so the number of accesses, not the arithmetic, sets the speed.
 //
 // Buffers bind from an offset rounded down to 256 bytes (the largest minStorageBufferOffsetAlignment
 // Vulkan allows) and the kernels add the remaining element offset from the push constants: plane
@@ -23,6 +27,7 @@
 #define LOSS_TILE 16
 #define LOSS_WORKGROUP_SIZE (LOSS_TILE * LOSS_TILE)
 #define LOSS_SSIM_RADIUS 5
+#define LOSS_BLOCK 4  // outputs per work item in each blur pass (divides LOSS_TILE)
 #define LOSS_SSIM_TAPS (2 * LOSS_SSIM_RADIUS + 1)
 #define LOSS_SSIM_C1 (0.01 * 0.01)
 #define LOSS_SSIM_C2 (0.03 * 0.03)
@@ -33,14 +38,13 @@
 #define LOSS_LOG_PLAIN 1u   // log(epsilon + I)
 #define LOSS_LINLOG_KNEE 20.0  // on the 0..255 scale
 
-// Scratch planes, float[plane][height][width].
-#define LOSS_PLANE_EVENTS_HAT 0  // E_hat
-#define LOSS_PLANE_MASK 1        // m: 1.0 counted, 0.0 not
-#define LOSS_PLANE_D_EDGE 2      // m 2 w (E_hat - E), |Omega| not yet divided out (0 where m = 0)
-#define LOSS_PLANE_D_MU 3        // -m dS/dmu_b
-#define LOSS_PLANE_D_SBB 4       // -m dS/ds_bb
-#define LOSS_PLANE_D_SAB 5       // -m dS/ds_ab
-#define LOSS_PLANES 6
+// Scratch, row-major per pixel:
+//   pixels: vec2 (E_hat, m), m = 1.0 where the pixel counts, 0.0 where not
+//   terms:  vec4 (m 2 w (E_hat - E), -m dS/dmu_b, -m dS/ds_bb, -m dS/ds_ab), |Omega| not yet
+//           divided out; then one vec4 per tile (sum of m w (E_hat - E)^2, sum of m (1 - SSIM),
+//           sum of m, 0), the count exact in float since a tile holds LOSS_WORKGROUP_SIZE pixels
+#define LOSS_PIXEL_COMPONENTS 2
+#define LOSS_TERM_COMPONENTS 4
 
 // forward
 #define LOSS_FORWARD_BINDING_INTENSITY0 0
@@ -49,19 +53,20 @@
 #define LOSS_FORWARD_BINDING_ALPHA1 3
 #define LOSS_FORWARD_BINDING_EVENTS 4
 #define LOSS_FORWARD_BINDING_EDGES 5
-#define LOSS_FORWARD_BINDING_PLANES 6
-#define LOSS_FORWARD_BINDING_PARTIALS 7
+#define LOSS_FORWARD_BINDING_PIXELS 6
+#define LOSS_FORWARD_BINDING_TERMS 7
 // finalize
-#define LOSS_FINALIZE_BINDING_PARTIALS 0
+#define LOSS_FINALIZE_BINDING_TERMS 0
 #define LOSS_FINALIZE_BINDING_RESULTS 1
 // backward
-#define LOSS_BACKWARD_BINDING_PLANES 0
-#define LOSS_BACKWARD_BINDING_EVENTS 1
-#define LOSS_BACKWARD_BINDING_INTENSITY0 2
-#define LOSS_BACKWARD_BINDING_INTENSITY1 3
-#define LOSS_BACKWARD_BINDING_RESULTS 4
-#define LOSS_BACKWARD_BINDING_GRAD0 5
-#define LOSS_BACKWARD_BINDING_GRAD1 6
+#define LOSS_BACKWARD_BINDING_TERMS 0
+#define LOSS_BACKWARD_BINDING_PIXELS 1
+#define LOSS_BACKWARD_BINDING_EVENTS 2
+#define LOSS_BACKWARD_BINDING_INTENSITY0 3
+#define LOSS_BACKWARD_BINDING_INTENSITY1 4
+#define LOSS_BACKWARD_BINDING_RESULTS 5
+#define LOSS_BACKWARD_BINDING_GRAD0 6
+#define LOSS_BACKWARD_BINDING_GRAD1 7
 
 SHARED_BEGIN
 // The normalised 11-tap Gaussian (sigma 1.5) and the lin-log branch point, shared by the passes.
@@ -93,17 +98,10 @@ struct LossBackwardPush {
 };
 
 struct LossFinalizePush {
+  uint pixels;  // tile sums start at terms[pixels]
   uint tiles;
   uint slot;
   float lambda;
-};
-
-// Per-tile sums of the forward pass.
-struct LossPartial {
-  float edge;   // sum of m w (E_hat - E)^2
-  float dssim;  // sum of m (1 - SSIM)
-  uint pixels;  // sum of m
-  uint reserved;
 };
 
 // One loss evaluation; |Omega| = 0 gives zeros everywhere.
@@ -121,8 +119,7 @@ SHARED_CHECK_OFFSET(LossForwardPush, intensity0, 24);
 SHARED_CHECK_OFFSET(LossForwardPush, transform, 48);
 SHARED_CHECK_SIZE(LossBackwardPush, 96);
 SHARED_CHECK_OFFSET(LossBackwardPush, transform, 40);
-SHARED_CHECK_SIZE(LossFinalizePush, 12);
-SHARED_CHECK_SIZE(LossPartial, 16);
+SHARED_CHECK_SIZE(LossFinalizePush, 16);
 SHARED_CHECK_SIZE(LossResult, 16);
 SHARED_CHECK_OFFSET(LossResult, pixels, 12);
 

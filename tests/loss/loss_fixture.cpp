@@ -98,6 +98,7 @@ LossRun run_event_loss(const engine::Context& context, engine::PipelineCache& ca
   fill_garbage(context, grads);
 
   host::EventLoss loss(context, cache, p.width, p.height);
+  fill_garbage(context, loss.events_hat_and_mask());
   host::EventLossInputs in;
   in.intensity0 = engine::BufferRange(render0, 0, plane);
   in.intensity1 = engine::BufferRange(render1, 0, plane);
