@@ -143,6 +143,8 @@ void register_bench(CLI::App& app) {
   register_bench_edge_quality(*bench);
   register_bench_edges(*bench);
   register_bench_optim(*bench);
+  register_bench_loss(*bench);
+  register_bench_splat(*bench);
 }
 
 }  // namespace e2egs::tools

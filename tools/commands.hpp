@@ -23,8 +23,11 @@ void register_bench_simulate(CLI::App& bench);
 void register_bench_edge_quality(CLI::App& bench);
 void register_bench_edges(CLI::App& bench);
 void register_bench_optim(CLI::App& bench);
+void register_bench_loss(CLI::App& bench);
+void register_bench_splat(CLI::App& bench);
 void register_simulate(CLI::App& app);
 void register_edges(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_run(CLI::App& app);
 
 }  // namespace e2egs::tools
