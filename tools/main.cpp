@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   e2egs::tools::register_simulate(app);
   e2egs::tools::register_edges(app);
   e2egs::tools::register_eval(app);
+  e2egs::tools::register_run(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);

@@ -1,0 +1,58 @@
+#include "host/pipeline/chunking.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace e2egs::host::pipeline {
+
+std::vector<double> chunk_boundaries(double t_begin, double t_end, double duration,
+                                     std::span<const double> reference_times) {
+  if (!(t_end > t_begin)) throw std::invalid_argument(fmt::format("empty time span [{}, {}]", t_begin, t_end));
+  if (!(duration >= 0)) throw std::invalid_argument(fmt::format("chunk duration {} must be >= 0", duration));
+  std::vector<double> b;
+  if (duration > 0) {
+    for (double t = t_begin; t < t_end - 0.5 * duration; t = t_begin + duration * double(b.size())) b.push_back(t);
+    if (b.empty()) b.push_back(t_begin);
+    b.push_back(t_end);
+    return b;
+  }
+  if (reference_times.empty())
+    throw std::invalid_argument("chunk.duration = 0 needs ground-truth timestamps to place the chunks");
+  b.push_back(t_begin);
+  for (double t : reference_times)
+    if (t > b.back() && t < t_end) b.push_back(t);
+  b.push_back(t_end);
+  return b;
+}
+
+std::optional<SampledWindow> sample_window(const EventStream& events, double span_t0, double span_t1,
+                                           const WindowSampling& sampling, std::mt19937_64& rng) {
+  const auto [first, last] = events.index_range(span_t0, span_t1);
+  if (last - first < 2) return std::nullopt;
+  SampledWindow w;
+  if (sampling.by_count) {
+    const size_t available = last - first;
+    const size_t lo = std::min<size_t>(std::max<uint32_t>(2, sampling.events_min), available);
+    const size_t hi = std::min<size_t>(std::max<size_t>(lo, sampling.events_max), available);
+    const size_t n = std::uniform_int_distribution<size_t>(lo, hi)(rng);
+    const size_t begin = first + std::uniform_int_distribution<size_t>(0, available - n)(rng);
+    w.events = {static_cast<uint32_t>(begin), static_cast<uint32_t>(begin + n)};
+    w.t0 = events.t[begin];
+    w.t1 = events.t[begin + n - 1];
+    if (!(w.t1 > w.t0)) w.t1 = std::nextafter(w.t0, span_t1);  // a burst of equal timestamps
+  } else {
+    const double span = span_t1 - span_t0;
+    const double lo = std::min(sampling.dt_min, span), hi = std::min(std::max(sampling.dt_max, lo), span);
+    const double dt = std::uniform_real_distribution<double>(lo, hi)(rng);
+    w.t0 = span_t0 + std::uniform_real_distribution<double>(0.0, span - dt)(rng);
+    w.t1 = w.t0 + dt;
+    const auto [b, e] = events.index_range(w.t0, w.t1);
+    w.events = {static_cast<uint32_t>(b), static_cast<uint32_t>(e)};
+  }
+  return w;
+}
+
+}  // namespace e2egs::host::pipeline

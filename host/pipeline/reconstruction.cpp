@@ -1,0 +1,381 @@
+#include "host/pipeline/reconstruction.hpp"
+
+#include "host/edges/edge_init.hpp"
+#include "host/gpu/gaussian_densifier.hpp"
+#include "host/pipeline/chunking.hpp"
+#include "host/pipeline/event_data.hpp"
+#include "host/pipeline/scene_init.hpp"
+#include "host/train/pose_adam.hpp"
+#include "host/train/splat_trainer.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+namespace e2egs::host::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What one stage optimises, over which chunks.
+struct StageSpec {
+  std::string name;
+  size_t first_chunk = 0, last_chunk = 0;  // windows are drawn over these chunks (inclusive)
+  uint32_t iterations = 0;
+  bool gaussians = true;                   // Gaussians optimised (and densified)
+  size_t first_knot = 1, last_knot = 0;    // knots optimised (inclusive)
+  double pose_learning_rate = 1e-4;
+  bool tracking_mask = false;              // mask pixels the scene does not cover (alpha)
+};
+
+uint32_t capacity_for(const Config& c) {
+  return std::max<uint32_t>(c.densify.max_gaussians, c.init.gaussians + c.mapping.new_gaussians);
+}
+
+}  // namespace
+
+struct Reconstruction::State {
+  State(const engine::Context& context_, engine::PipelineCache& cache, const Config& config_,
+        const EventStream& events_, const PinholeCamera& camera_, std::vector<double> reference_times)
+      : context(context_),
+        config(config_),
+        events(events_),
+        camera(camera_),
+        boundaries(chunk_boundaries(events_.t.front(), std::nextafter(events_.t.back(), INFINITY),
+                                    config_.chunk.duration, reference_times)),
+        trainer(context_, cache, camera_, capacity_for(config_), GradientAccumulation::EntrySlots,
+                config_.window.per_iteration),
+        windows(context_, cache, events_, config_.window.per_iteration,
+                {float(config_.events.contrast_threshold), float(config_.events.contrast_threshold)}),
+        edges(context_, cache, events_, edge_map_params(config_),
+              {float(config_.events.contrast_threshold), float(config_.events.contrast_threshold)}),
+        pose_adam(PoseAdamSettings{config_.lr.pose}),
+        rng(config_.run.seed) {
+    sampling.by_count = config.window.mode == WindowMode::Count;
+    sampling.dt_min = config.window.dt_min;
+    sampling.dt_max = config.window.dt_max;
+    sampling.events_min = config.window.events_min;
+    sampling.events_max = config.window.events_max;
+    zero_edges = engine::device_buffer<float>(context, camera.pixels(), "zero edge map");
+    engine::upload(context, zero_edges, std::vector<float>(camera.pixels(), 0.0f));
+  }
+
+  size_t chunks() const { return boundaries.size() - 1; }
+  bool edge_weighted() const { return config.loss.edge_weighted && config.loss.beta > 0; }
+
+  uint32_t planned_iterations() const;
+  void initialise(const std::function<void(const std::string&)>& warn);
+  void add_tracking_knot(size_t chunk);
+  void insert_gaussians(size_t chunk);
+  void run_stage(const StageSpec& spec);
+  void snapshot();
+  void restore();
+
+  const engine::Context& context;
+  Config config;
+  const EventStream& events;
+  PinholeCamera camera;
+  std::vector<double> boundaries;
+  SplatTrainer trainer;
+  WindowMaps windows;
+  ChunkEdgeMaps edges;
+  PoseAdam pose_adam;
+  std::mt19937_64 rng;
+  WindowSampling sampling;
+  engine::Buffer zero_edges;
+  KnotTrajectory trajectory;
+  double scene_scale = 1.0;
+
+  // Last good state.
+  KnotTrajectory good_trajectory;
+  std::vector<shared::GaussianParams> good_gaussians;
+
+  std::vector<StageStatistics> stages;
+  std::vector<LossSample> losses;
+  uint32_t iterations_done = 0, iterations_planned = 0;
+  uint64_t events_used = 0;
+  Clock::time_point started = Clock::now();
+  size_t current_chunk = 0;
+
+  std::function<bool()> interrupted;
+  std::function<void(const Progress&)> progress;
+  std::function<void(const std::string&)> warn;
+};
+
+uint32_t Reconstruction::State::planned_iterations() const {
+  const Config& c = config;
+  const size_t n = chunks(), init = std::min<size_t>(c.init.chunks, n);
+  uint64_t total = c.init.iterations;
+  for (size_t chunk = init; chunk < n; ++chunk) {
+    total += c.tracking.iterations;
+    if (c.mapping.every > 0 && (chunk + 1 - init) % c.mapping.every == 0) total += c.mapping.iterations;
+    if (c.mapping.global_every > 0 && (chunk + 1) % c.mapping.global_every == 0) total += c.mapping.global_iterations;
+  }
+  total += c.mapping.final_iterations;
+  return static_cast<uint32_t>(std::min<uint64_t>(total, UINT32_MAX));
+}
+
+void Reconstruction::State::snapshot() {
+  good_trajectory = trajectory;
+  good_gaussians = trainer.model().download();
+}
+
+void Reconstruction::State::restore() {
+  trajectory = good_trajectory;
+  trainer.model().upload(good_gaussians);
+}
+
+void Reconstruction::State::initialise(const std::function<void(const std::string&)>& warn_) {
+  const size_t init_chunks = std::max<size_t>(1, std::min<size_t>(config.init.chunks, chunks()));
+  for (size_t k = 0; k <= init_chunks; ++k) trajectory.add_knot(boundaries[k], Eigen::Isometry3d::Identity());
+
+  std::vector<shared::GaussianParams> gaussians;
+  if (config.init.mode == InitMode::Edge) {
+    const auto& entry = edges.get(0, boundaries[0], boundaries[1]);
+    if (!entry.valid) warn_(fmt::format("chunk 0 gave no edge map ({}): the initialisation is random", entry.problem));
+    const PinholeIntrinsics intrinsics{camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height};
+    const GaussianInit init = edge_guided_init(entry.map, intrinsics, Eigen::Isometry3d::Identity(),
+                                               edge_init_params(config));
+    if (init.no_edges) warn_("the edge map has no edge point: every initial Gaussian is random");
+    gaussians = to_params(init);
+  } else {
+    gaussians = random_cube(config.init.gaussians, config.init.random_extent, config.edge_init.opacity, config.run.seed);
+  }
+  trainer.model().upload(gaussians);
+  scene_scale = median_depth(gaussians, Eigen::Isometry3d::Identity());
+  iterations_planned = planned_iterations();
+  snapshot();
+}
+
+void Reconstruction::State::add_tracking_knot(size_t chunk) {
+  // Knot chunk + 1 at constant velocity from the last two knots (or a copy of the last).
+  const size_t k = trajectory.size() - 1;
+  Eigen::Isometry3d next = trajectory.knot(k);
+  if (config.tracking.constant_velocity && k >= 1) {
+    const double ratio = (boundaries[chunk + 1] - boundaries[chunk]) / (trajectory.time(k) - trajectory.time(k - 1));
+    const Vector6d eta = se3_log(trajectory.knot(k) * trajectory.knot(k - 1).inverse(Eigen::Isometry));
+    next = se3_exp(ratio * eta) * trajectory.knot(k);
+  }
+  trajectory.add_knot(boundaries[chunk + 1], next);
+  pose_adam.reset(k + 1);
+}
+
+void Reconstruction::State::insert_gaussians(size_t chunk) {
+  GaussianModel& model = trainer.model();
+  const uint32_t room = model.capacity() - model.count();
+  const uint32_t wanted = std::min(config.mapping.new_gaussians, room);
+  if (wanted == 0) return;
+  const double t = 0.5 * (boundaries[chunk] + boundaries[chunk + 1]);
+  const Eigen::Isometry3d T_cw = trajectory.pose_at(t);
+  const SplatImages view = trainer.render(T_cw, float(config.render.background));
+
+  // Where the scene is thin: alpha below the threshold, edge pixels of the chunk first.
+  const ScalarMap* edge_map = nullptr;
+  if (config.init.mode == InitMode::Edge || edge_weighted()) edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]).map;
+  std::vector<std::pair<double, uint32_t>> candidates;  // (priority, pixel)
+  std::vector<double> depths;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (uint32_t i = 0; i < view.alpha.size(); ++i) {
+    if (view.alpha[i] > 0.5f) depths.push_back(view.depth[i] / view.alpha[i]);
+    if (!(view.alpha[i] < config.mapping.new_alpha_threshold)) continue;
+    const double edge = edge_map ? edge_map->values[i] : 0.0;
+    candidates.push_back({(edge > config.edge_init.edge_threshold ? 1.0 : 0.0) + u(rng), i});
+  }
+  if (candidates.empty()) return;
+  const uint32_t n = std::min<uint32_t>(wanted, static_cast<uint32_t>(candidates.size()));
+  std::partial_sort(candidates.begin(), candidates.begin() + n, candidates.end(), std::greater<>());
+  double depth = scene_scale;
+  if (!depths.empty()) {
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+    depth = depths[depths.size() / 2];
+  }
+
+  std::vector<shared::GaussianParams> params = model.download();
+  std::vector<shared::GaussianParams> m1 = model.download_first_moments(), m2 = model.download_second_moments();
+  const Eigen::Isometry3d T_wc = T_cw.inverse(Eigen::Isometry);
+  std::normal_distribution<double> jitter(0.0, 0.2);
+  const float logit = static_cast<float>(std::log(config.edge_init.opacity / (1.0 - config.edge_init.opacity)));
+  for (uint32_t k = 0; k < n; ++k) {
+    const uint32_t pixel = candidates[k].second;
+    const double px = pixel % camera.width + u(rng) - 0.5, py = pixel / camera.width + u(rng) - 0.5;
+    const double d = depth * std::exp(jitter(rng));
+    const Eigen::Vector3d X = T_wc * Eigen::Vector3d(d * (px - camera.cx) / camera.fx, d * (py - camera.cy) / camera.fy, d);
+    shared::GaussianParams g{};
+    g.mean_x = float(X.x()), g.mean_y = float(X.y()), g.mean_z = float(X.z());
+    g.log_scale_x = g.log_scale_y = g.log_scale_z = float(std::log(1.5 * d / camera.fx));
+    g.rot_w = 1.0f;
+    g.opacity_logit = logit;
+    g.f_dc = float(config.edge_init.f_dc);
+    params.push_back(g);
+    m1.push_back({});
+    m2.push_back({});
+  }
+  model.upload(params);
+  model.upload_moments(m1, m2);
+}
+
+void Reconstruction::State::run_stage(const StageSpec& spec) {
+  if (spec.iterations == 0) return;
+  const auto stage_start = Clock::now();
+  const double span_t0 = boundaries[spec.first_chunk], span_t1 = boundaries[spec.last_chunk + 1];
+  windows.make_resident(span_t0, span_t1);
+  edges.keep_only(spec.first_chunk, spec.last_chunk);
+  snapshot();
+
+  TrainingStepSettings settings;
+  settings.loss.transform = config.loss.log == LossLog::Log ? IntensityTransform::Log : IntensityTransform::LinLog;
+  settings.loss.beta = edge_weighted() ? float(config.loss.beta) : 0.0f;
+  settings.loss.lambda = float(config.loss.lambda);
+  settings.loss.border = config.loss.border;
+  settings.loss.alpha_threshold = spec.tracking_mask ? float(config.loss.alpha_threshold) : 0.0f;
+  settings.background = float(config.render.background);
+  settings.update_gaussians = spec.gaussians;
+  settings.density_statistics = spec.gaussians && config.densify.every > 0;
+  settings.first_knot = spec.first_knot;
+  settings.last_knot = spec.last_knot;
+  settings.pose_learning_rate = spec.pose_learning_rate;
+  settings.adam.lr_means = float(config.lr.means * scene_scale);
+  settings.adam.lr_log_scales = float(config.lr.log_scales);
+  settings.adam.lr_rotation = float(config.lr.rotation);
+  settings.adam.lr_opacity = float(config.lr.opacity);
+  settings.adam.lr_f_dc = float(config.lr.f_dc);
+
+  DensifySettings densify;
+  densify.scene_extent = float(scene_scale);
+  densify.gradient_threshold = float(config.densify.grad_threshold);
+  densify.percent_dense = float(config.densify.percent_dense);
+  densify.min_opacity = float(config.densify.min_opacity);
+  densify.max_world_scale_fraction = float(config.densify.prune_scale);
+
+  std::vector<SampledWindow> sampled;
+  std::vector<engine::BufferRange> edge_ranges;
+  double loss = 0.0;
+  for (uint32_t it = 0; it < spec.iterations; ++it) {
+    if (interrupted && interrupted()) throw Interrupted();
+    sampled.clear();
+    edge_ranges.clear();
+    for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
+      const auto w = sample_window(events, span_t0, span_t1, sampling, rng);
+      if (!w) break;
+      sampled.push_back(*w);
+      events_used += w->events.end - w->events.begin;
+      if (settings.loss.beta > 0) {
+        const double mid = 0.5 * (w->t0 + w->t1);
+        const size_t chunk = std::min<size_t>(
+            spec.last_chunk,
+            std::max<size_t>(spec.first_chunk,
+                             static_cast<size_t>(std::upper_bound(boundaries.begin(), boundaries.end(), mid) -
+                                                 boundaries.begin()) - 1));
+        edge_ranges.push_back(engine::BufferRange(edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]).device));
+      } else {
+        edge_ranges.push_back(engine::BufferRange(zero_edges));
+      }
+    }
+    if (sampled.empty()) {
+      if (warn) warn(fmt::format("{}: no events in [{:.6f}, {:.6f}) s, stage skipped", spec.name, span_t0, span_t1));
+      break;
+    }
+    const auto batch = windows.accumulate(sampled, edge_ranges);
+    const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
+    if (!report.finite) {
+      restore();
+      throw DivergenceError(fmt::format("{} stage, chunk {}, iteration {}: the loss or a gradient is not finite; "
+                                        "the state before the stage is kept",
+                                        spec.name, current_chunk, it));
+    }
+    loss = report.loss;
+    ++iterations_done;
+    losses.push_back({spec.name, iterations_done, loss});
+    if (spec.gaussians) {
+      const uint32_t done = it + 1;
+      if (config.densify.every > 0 && done % config.densify.every == 0 && done <= config.densify.until)
+        trainer.densify(densify, config.run.seed);
+      if (config.densify.opacity_reset_every > 0 && trainer.gaussian_steps() % config.densify.opacity_reset_every == 0)
+        trainer.reset_opacity(0.01f);
+    }
+    if (progress && (it % 10 == 0 || it + 1 == spec.iterations)) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+      Progress p;
+      p.stage = spec.name;
+      p.chunk = current_chunk;
+      p.chunks = chunks();
+      p.iteration = it + 1;
+      p.iterations = spec.iterations;
+      p.loss = loss;
+      p.events_per_second = elapsed > 0 ? double(events_used) / elapsed : 0.0;
+      p.eta_seconds = iterations_done > 0 ? elapsed / iterations_done * (iterations_planned - std::min(iterations_planned, iterations_done)) : 0.0;
+      p.gaussians = trainer.model().count();
+      progress(p);
+    }
+  }
+  auto it = std::find_if(stages.begin(), stages.end(), [&](const StageStatistics& s) { return s.name == spec.name; });
+  if (it == stages.end()) it = stages.insert(stages.end(), StageStatistics{spec.name});
+  it->runs += 1;
+  it->iterations += spec.iterations;
+  it->seconds += std::chrono::duration<double>(Clock::now() - stage_start).count();
+  snapshot();
+}
+
+Reconstruction::Reconstruction(const engine::Context& context, engine::PipelineCache& cache, const Config& config,
+                               const EventStream& events, const PinholeCamera& camera,
+                               std::vector<double> reference_times) {
+  if (events.size() < 2) throw std::invalid_argument("the event stream holds fewer than two events");
+  if (events.sensor.width != camera.width || events.sensor.height != camera.height)
+    throw std::invalid_argument(fmt::format("sensor {}x{} and camera {}x{} differ", events.sensor.width,
+                                            events.sensor.height, camera.width, camera.height));
+  state_ = std::make_unique<State>(context, cache, config, events, camera, std::move(reference_times));
+}
+
+Reconstruction::~Reconstruction() = default;
+
+void Reconstruction::run(const std::function<bool()>& interrupted, const std::function<void(const Progress&)>& progress,
+                         const std::function<void(const std::string&)>& warn) {
+  State& s = *state_;
+  s.interrupted = interrupted;
+  s.progress = progress;
+  s.warn = warn;
+  const Config& c = s.config;
+  s.initialise(warn);
+  const size_t n = s.chunks();
+  const size_t init_chunks = s.trajectory.size() - 1;
+
+  s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false});
+  for (size_t chunk = init_chunks; chunk < n; ++chunk) {
+    s.current_chunk = chunk;
+    s.add_tracking_knot(chunk);
+    const auto [first, last] = s.events.index_range(s.boundaries[chunk], s.boundaries[chunk + 1]);
+    if (last - first < 2) {
+      warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
+                       s.boundaries[chunk], s.boundaries[chunk + 1]));
+    } else {
+      s.run_stage({"tracking", chunk, chunk, c.tracking.iterations, false, chunk + 1, chunk + 1, c.tracking.lr_pose, true});
+    }
+    if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
+      const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;
+      s.insert_gaussians(chunk);
+      s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, std::max<size_t>(1, first_chunk), chunk + 1,
+                   c.lr.pose, false});
+    }
+    if (c.mapping.global_every > 0 && (chunk + 1) % c.mapping.global_every == 0 && chunk + 1 < n)
+      s.run_stage({"global", 0, chunk, c.mapping.global_iterations, true, 1, chunk + 1, c.lr.pose, false});
+  }
+  s.current_chunk = n - 1;
+  s.run_stage({"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false});
+}
+
+const KnotTrajectory& Reconstruction::trajectory() const { return state_->trajectory; }
+std::vector<shared::GaussianParams> Reconstruction::gaussians() const { return state_->trainer.model().download(); }
+SplatImages Reconstruction::render_at(double t) {
+  return state_->trainer.render(state_->trajectory.pose_at(t), float(state_->config.render.background));
+}
+const std::vector<double>& Reconstruction::boundaries() const { return state_->boundaries; }
+const std::vector<StageStatistics>& Reconstruction::stages() const { return state_->stages; }
+const std::vector<LossSample>& Reconstruction::losses() const { return state_->losses; }
+uint32_t Reconstruction::total_iterations() const { return state_->iterations_done; }
+uint64_t Reconstruction::events_used() const { return state_->events_used; }
+
+}  // namespace e2egs::host::pipeline

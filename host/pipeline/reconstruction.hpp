@@ -1,0 +1,96 @@
+#pragma once
+// The pose-free reconstruction (issue 6, FACTS section 2): from an event stream and intrinsics,
+// a camera trajectory (one knot per chunk boundary) and a Gaussian scene.
+//
+//   init      the first init.chunks chunks: knots at identity, Gaussians edge-guided (on the first
+//             chunk's edge map) or in IncEventGS's random cube; Gaussians and knots 1..n jointly
+//             (knot 0 stays the identity: it fixes the gauge)
+//   tracking  each later chunk: a new end knot seeded at constant velocity, optimised alone
+//   mapping   every mapping.every chunks: new Gaussians where the newest chunk's view is empty,
+//             then Gaussians and the knots of the last window_chunks chunks
+//   global    every global_every chunks all chunks, and a final global adjustment at the end
+// Every iteration draws window.per_iteration event windows over the stage's span; the loss is the
+// edge-weighted E2EGS loss (loss.edge_weighted) against each window's chunk edge map.
+
+#include "engine/context.hpp"
+#include "engine/pipeline.hpp"
+#include "host/events/event_stream.hpp"
+#include "host/geometry/knot_trajectory.hpp"
+#include "host/gpu/splat_renderer.hpp"
+#include "host/pipeline/config.hpp"
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace e2egs::host::pipeline {
+
+struct StageStatistics {
+  std::string name;  // "init", "tracking", "mapping", "global", "final"
+  uint32_t runs = 0, iterations = 0;
+  double seconds = 0.0;
+};
+
+// One point of a loss curve.
+struct LossSample {
+  std::string stage;
+  uint32_t iteration = 0;  // over the whole run
+  double loss = 0.0;
+};
+
+struct Progress {
+  std::string stage;
+  size_t chunk = 0, chunks = 0;
+  uint32_t iteration = 0, iterations = 0;  // within the stage
+  double loss = 0.0;
+  double events_per_second = 0.0;  // events accumulated into windows, per wall second
+  double eta_seconds = 0.0;        // estimated from the schedule and the mean iteration time
+  uint32_t gaussians = 0;
+};
+
+// Thrown when the loss or a gradient stops being finite; the reconstruction then holds the last
+// good state (trajectory and Gaussians) for the caller to save.
+class DivergenceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+class Reconstruction {
+ public:
+  // `events` must outlive the reconstruction; `reference_times` (ground-truth pose times, may be
+  // empty) place the chunks when chunk.duration is 0.
+  Reconstruction(const engine::Context& context, engine::PipelineCache& cache, const Config& config,
+                 const EventStream& events, const PinholeCamera& camera, std::vector<double> reference_times);
+  ~Reconstruction();
+
+  // Runs every stage. `interrupted` is polled every iteration (when it returns true Interrupted
+  // is thrown and the state kept); `progress` is called every few iterations and at stage ends; `warn` for recoverable
+  // problems (empty chunks, chunks without edges).
+  void run(const std::function<bool()>& interrupted, const std::function<void(const Progress&)>& progress,
+           const std::function<void(const std::string&)>& warn);
+
+  // The current (or, after a DivergenceError, the last good) state.
+  const KnotTrajectory& trajectory() const;
+  std::vector<shared::GaussianParams> gaussians() const;
+  // Renders the current scene at time t of the trajectory.
+  SplatImages render_at(double t);
+  const std::vector<double>& boundaries() const;
+  const std::vector<StageStatistics>& stages() const;
+  const std::vector<LossSample>& losses() const;
+  uint32_t total_iterations() const;
+  uint64_t events_used() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace e2egs::host::pipeline

@@ -1,0 +1,145 @@
+#include "host/pipeline/run_outputs.hpp"
+
+#include "host/eval/frame_list.hpp"
+#include "host/eval/image_eval.hpp"
+#include "host/eval/trajectory_metrics.hpp"
+#include "host/io/atomic_write.hpp"
+#include "host/io/gaussian_ply.hpp"
+#include "host/io/image_io.hpp"
+#include "host/io/input_error.hpp"
+#include "host/report/report_html.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace e2egs::host::pipeline {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void write_text(const fs::path& path, const std::string& text) {
+  write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw InputError(fmt::format("{}: write failed", tmp.string()));
+  });
+}
+
+json ate_json(const AteResult& ate) {
+  return {{"alignment", std::string(alignment_name(ate.alignment))},
+          {"matched", ate.matched},
+          {"rmse", ate.rmse},
+          {"mean", ate.mean},
+          {"median", ate.median},
+          {"max", ate.max},
+          {"std", ate.stddev},
+          {"scale", ate.scale},
+          {"groundtruth_length", ate.matched_groundtruth_length},
+          {"rmse_percent_of_length",
+           ate.matched_groundtruth_length > 0 ? 100.0 * ate.rmse / ate.matched_groundtruth_length : 0.0}};
+}
+
+}  // namespace
+
+void write_state(const fs::path& out, Reconstruction& reconstruction, const Config& config) {
+  write_tum(out / "trajectory.txt", reconstruction.trajectory().camera_to_world());
+  const auto gaussians = reconstruction.gaussians();
+  write_gaussian_ply(out / "gaussians.ply", gaussians);
+  write_config(out / "config.toml", config);
+}
+
+std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction, const Config& config,
+                             const RunContext& context) {
+  json metrics;
+  metrics["status"] = context.status;
+  metrics["device"] = context.device;
+  metrics["data"] = context.data;
+  metrics["wall_seconds"] = context.wall_seconds;
+  metrics["gaussians"] = reconstruction.gaussians().size();
+  metrics["knots"] = reconstruction.trajectory().size();
+  metrics["iterations"] = reconstruction.total_iterations();
+  metrics["events_used"] = reconstruction.events_used();
+  metrics["seed"] = config.run.seed;
+  json stages = json::array();
+  for (const StageStatistics& s : reconstruction.stages())
+    stages.push_back({{"stage", s.name}, {"runs", s.runs}, {"iterations", s.iterations}, {"seconds", s.seconds}});
+  metrics["stages"] = stages;
+
+  ReportData report;
+  report.metrics.push_back({"status", context.status});
+  report.metrics.push_back({"device", context.device});
+  report.metrics.push_back({"wall time", fmt::format("{:.1f} s", context.wall_seconds)});
+  report.metrics.push_back({"Gaussians", fmt::format("{}", reconstruction.gaussians().size())});
+  report.metrics.push_back({"iterations", fmt::format("{}", reconstruction.total_iterations())});
+
+  const Trajectory estimate = reconstruction.trajectory().camera_to_world();
+  for (const StampedPose& p : estimate.poses()) report.estimate.push_back(p.T_world_camera.translation());
+  if (context.groundtruth && !context.groundtruth->empty()) {
+    json ate;
+    for (Alignment a : {Alignment::Se3, Alignment::Sim3}) {
+      try {
+        const AteResult r = compute_ate(estimate, *context.groundtruth, {a, 0.01});
+        ate[std::string(alignment_name(a))] = ate_json(r);
+        if (a == Alignment::Sim3) {
+          report.estimate.clear();
+          add_trajectory_evaluation(report, r);
+        } else {
+          report.metrics.push_back({"ATE SE(3) RMSE", fmt::format("{:.4f} m ({:.2f}% of {:.3f} m)", r.rmse,
+                                                                  100.0 * r.rmse / r.matched_groundtruth_length,
+                                                                  r.matched_groundtruth_length)});
+        }
+      } catch (const InputError& e) {
+        ate[std::string(alignment_name(a))] = {{"error", e.what()}};
+      }
+    }
+    metrics["ate"] = ate;
+  }
+
+  // Renders at the ground-truth frame times inside the trajectory's span.
+  if (!context.frame_list.empty() && fs::exists(context.frame_list)) {
+    const auto frames = read_frame_list(context.frame_list);
+    fs::create_directories(out / "renders");
+    std::vector<std::pair<double, std::string>> listed;
+    const double t_begin = reconstruction.boundaries().front(), t_end = reconstruction.boundaries().back();
+    for (const ListedFrame& f : frames) {
+      if (f.t < t_begin || f.t > t_end) continue;
+      const SplatImages view = reconstruction.render_at(f.t);
+      const std::string name = fmt::format("render_{:06d}.png", listed.size());
+      write_image(out / "renders" / name, view.width, view.height, 1, view.intensity);
+      listed.push_back({f.t, name});
+      if (report.images.size() < 6 && listed.size() % std::max<size_t>(1, frames.size() / 6) == 1)
+        report.images.push_back({fmt::format("t = {:.3f} s", f.t), {{}, out / "renders" / name}, {{}, f.path}});
+    }
+    if (!listed.empty()) {
+      write_frame_list(out / "renders" / "images.txt", listed);
+      try {
+        const ImageEvaluation eval = evaluate_renders(out / "renders" / "images.txt", context.frame_list);
+        metrics["images"] = {{"matched", eval.matched},          {"psnr", eval.psnr},
+                             {"psnr_corrected", eval.psnr_corrected}, {"ssim", eval.ssim},
+                             {"ssim_corrected", eval.ssim_corrected}};
+        report.metrics.push_back({"PSNR (colour-corrected)", fmt::format("{:.2f} dB", eval.psnr_corrected)});
+        report.metrics.push_back({"SSIM (colour-corrected)", fmt::format("{:.3f}", eval.ssim_corrected)});
+        report.metrics.push_back({"PSNR (raw)", fmt::format("{:.2f} dB", eval.psnr)});
+      } catch (const InputError& e) {
+        metrics["images"] = {{"error", e.what()}};
+      }
+    }
+  }
+
+  std::map<std::string, size_t> curve_of;
+  for (const LossSample& s : reconstruction.losses()) {
+    auto [it, added] = curve_of.try_emplace(s.stage, report.losses.size());
+    if (added) report.losses.push_back({s.stage, {}});
+    report.losses[it->second].points.push_back({double(s.iteration), s.loss});
+  }
+  const std::string text = metrics.dump(2);
+  write_text(out / "metrics.json", text + "\n");
+  write_report_html(out / "report.html", report);
+  return text;
+}
+
+}  // namespace e2egs::host::pipeline

@@ -1,0 +1,54 @@
+#include "host/pipeline/scene_init.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace e2egs::host::pipeline {
+
+std::vector<shared::GaussianParams> to_params(const GaussianInit& init) {
+  std::vector<shared::GaussianParams> out(init.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    shared::GaussianParams& g = out[i];
+    g.mean_x = init.means[3 * i], g.mean_y = init.means[3 * i + 1], g.mean_z = init.means[3 * i + 2];
+    g.log_scale_x = init.log_scales[3 * i], g.log_scale_y = init.log_scales[3 * i + 1];
+    g.log_scale_z = init.log_scales[3 * i + 2];
+    g.rot_w = init.rotations[4 * i], g.rot_x = init.rotations[4 * i + 1];
+    g.rot_y = init.rotations[4 * i + 2], g.rot_z = init.rotations[4 * i + 3];
+    g.opacity_logit = init.opacity_logits[i];
+    g.f_dc = init.f_dc[i];
+  }
+  return out;
+}
+
+std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, double opacity, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const double spacing = 2.0 * extent / std::cbrt(std::max<double>(1.0, count));
+  const float log_scale = static_cast<float>(std::log(0.5 * spacing));
+  const float logit = static_cast<float>(std::log(opacity / (1.0 - opacity)));
+  std::vector<shared::GaussianParams> out(count);
+  for (shared::GaussianParams& g : out) {
+    g.mean_x = static_cast<float>(extent * (2.0 * uniform() - 1.0));
+    g.mean_y = static_cast<float>(extent * (2.0 * uniform() - 1.0));
+    g.mean_z = static_cast<float>(extent * (2.0 * uniform() - 1.0));
+    g.log_scale_x = g.log_scale_y = g.log_scale_z = log_scale;
+    g.rot_w = 1.0f, g.rot_x = g.rot_y = g.rot_z = 0.0f;
+    g.opacity_logit = logit;
+    g.f_dc = 0.0f;
+  }
+  return out;
+}
+
+double median_depth(const std::vector<shared::GaussianParams>& gaussians, const Eigen::Isometry3d& T_cw) {
+  std::vector<double> depths;
+  for (const shared::GaussianParams& g : gaussians) {
+    const double z = (T_cw * Eigen::Vector3d(g.mean_x, g.mean_y, g.mean_z)).z();
+    if (z > 0 && std::isfinite(z)) depths.push_back(z);
+  }
+  if (depths.empty()) return 1.0;
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  return depths[depths.size() / 2];
+}
+
+}  // namespace e2egs::host::pipeline

@@ -1,0 +1,27 @@
+#pragma once
+// The Gaussians a reconstruction starts from and adds: conversions from the edge-guided
+// initialisation (host/edges/edge_init.hpp), IncEventGS's random cube, and the Gaussians inserted
+// where a new chunk shows what the scene does not yet cover.
+
+#include "host/edges/edge_init.hpp"
+#include "shaders/splat/splat_shared.h"
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace e2egs::host::pipeline {
+
+std::vector<shared::GaussianParams> to_params(const GaussianInit& init);
+
+// IncEventGS's random initialisation: `count` isotropic Gaussians uniform in the world cube
+// [-extent, extent]^3, each of scale half the mean spacing (2 extent / count^(1/3)) / 2, opacity
+// `opacity`, grey (f_dc 0). Deterministic in `seed`.
+std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, double opacity, uint64_t seed);
+
+// Scene scale for the learning rates and densification limits: the median camera depth of the
+// Gaussians seen from T_cw (those in front of it), 1 when none is.
+double median_depth(const std::vector<shared::GaussianParams>& gaussians, const Eigen::Isometry3d& T_cw);
+
+}  // namespace e2egs::host::pipeline

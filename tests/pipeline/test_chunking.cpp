@@ -1,0 +1,77 @@
+// Chunk boundaries and random event windows.
+
+#include "host/pipeline/chunking.hpp"
+
+#include <gtest/gtest.h>
+
+namespace e2egs::testing {
+namespace {
+
+using host::pipeline::chunk_boundaries;
+
+TEST(Chunking, FixedDurationChunksCoverTheSpan) {
+  const auto b = chunk_boundaries(1.0, 2.0, 0.3);
+  ASSERT_EQ(b.size(), 4u);  // 1.0 1.3 1.6 2.0: the 0.1 s remainder joins the last chunk
+  EXPECT_DOUBLE_EQ(b[1], 1.3);
+  EXPECT_DOUBLE_EQ(b.back(), 2.0);
+  EXPECT_EQ(chunk_boundaries(0.0, 1.0, 5.0).size(), 2u);
+  EXPECT_THROW(chunk_boundaries(1.0, 1.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(chunk_boundaries(0.0, 1.0, 0.0), std::invalid_argument);
+}
+
+TEST(Chunking, ReferenceTimesPlaceTheBoundaries) {
+  const std::vector<double> gt{-1.0, 0.05, 0.1, 0.1, 0.2, 3.0};
+  const auto b = chunk_boundaries(0.0, 0.25, 0.0, gt);
+  EXPECT_EQ(b, (std::vector<double>{0.0, 0.05, 0.1, 0.2, 0.25}));
+}
+
+host::EventStream stream(size_t n, double duration) {
+  host::EventStream s;
+  s.sensor = {4, 4};
+  for (size_t k = 0; k < n; ++k) s.push_back(duration * double(k) / double(n), 1, 1, 1);
+  return s;
+}
+
+TEST(Chunking, CountWindowsHoldTheirEventsInsideTheSpan) {
+  const auto events = stream(10000, 1.0);
+  std::mt19937_64 rng(1);
+  host::pipeline::WindowSampling s;
+  s.by_count = true;
+  s.events_min = 100, s.events_max = 300;
+  for (int k = 0; k < 200; ++k) {
+    const auto w = host::pipeline::sample_window(events, 0.2, 0.4, s, rng);
+    ASSERT_TRUE(w);
+    const uint32_t n = w->events.end - w->events.begin;
+    EXPECT_GE(n, 100u);
+    EXPECT_LE(n, 300u);
+    EXPECT_GE(w->t0, 0.2);
+    EXPECT_LT(w->t1, 0.4);
+    EXPECT_LT(w->t0, w->t1);
+  }
+  s.events_min = 5000, s.events_max = 9000;  // more than the span holds: the whole span
+  const auto all = host::pipeline::sample_window(events, 0.2, 0.4, s, rng);
+  EXPECT_EQ(all->events.end - all->events.begin, 2000u);
+  EXPECT_FALSE(host::pipeline::sample_window(events, 2.0, 3.0, s, rng));
+}
+
+TEST(Chunking, TimeWindowsHaveTheirLength) {
+  const auto events = stream(10000, 1.0);
+  std::mt19937_64 rng(2);
+  host::pipeline::WindowSampling s;
+  s.by_count = false;
+  s.dt_min = 0.01, s.dt_max = 0.03;
+  for (int k = 0; k < 200; ++k) {
+    const auto w = host::pipeline::sample_window(events, 0.5, 0.6, s, rng);
+    ASSERT_TRUE(w);
+    EXPECT_GE(w->t1 - w->t0, 0.01 - 1e-12);
+    EXPECT_LE(w->t1 - w->t0, 0.03 + 1e-12);
+    EXPECT_GE(w->t0, 0.5);
+    EXPECT_LE(w->t1, 0.6 + 1e-12);
+    const auto [b, e] = events.index_range(w->t0, w->t1);
+    EXPECT_EQ(w->events.begin, b);
+    EXPECT_EQ(w->events.end, e);
+  }
+}
+
+}  // namespace
+}  // namespace e2egs::testing

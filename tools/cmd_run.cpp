@@ -1,0 +1,197 @@
+// e2egs run: the pose-free reconstruction of an event dataset (host/pipeline/), with progress,
+// Ctrl-C that saves the state reached, and the outputs of host/pipeline/run_outputs.hpp.
+
+#include "engine/context.hpp"
+#include "engine/pipeline.hpp"
+#include "host/camera/calibration_io.hpp"
+#include "host/camera/undistortion.hpp"
+#include "host/events/dataset.hpp"
+#include "host/events/ecd_reader.hpp"
+#include "host/io/input_error.hpp"
+#include "host/pipeline/config.hpp"
+#include "host/pipeline/reconstruction.hpp"
+#include "host/pipeline/run_outputs.hpp"
+#include "tools/commands.hpp"
+#include "tools/interrupt.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+namespace e2egs::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  fs::path data, out, config, calib, groundtruth, frames;
+  std::string preset, format;
+  std::optional<uint64_t> seed;
+  std::optional<uint32_t> dump_every;
+  std::vector<std::string> sets;
+  uint32_t width = 0, height = 0;
+  bool force = false, quiet = false;
+  DeviceOptions device;
+};
+
+// The data a run needs, found beside the events the way the simulator and the ECD write them.
+struct Dataset {
+  host::EventStream events;
+  host::PinholeCamera camera;
+  std::optional<host::Trajectory> groundtruth;
+  fs::path frame_list;
+};
+
+fs::path beside(const fs::path& data, const char* name) {
+  const fs::path folder = fs::is_directory(data) ? data : data.parent_path();
+  return folder / name;
+}
+
+Dataset read_dataset(const RunOptions& o) {
+  Dataset d;
+  const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.data) : host::parse_event_format(o.format);
+  std::optional<host::SensorSize> sensor;
+  if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
+  else sensor = host::ecd_sensor_size(beside(o.data, "."));
+  if (!sensor)
+    throw host::InputError(fmt::format("{}: sensor size unknown: pass --width and --height (no frame listed in an "
+                                       "images.txt beside the events)",
+                                       o.data.string()));
+  d.events = host::read_events(o.data, format, sensor);
+  if (d.events.size() < 2) throw host::InputError(fmt::format("{}: fewer than two events", o.data.string()));
+
+  const fs::path calib = o.calib.empty() ? beside(o.data, "calib.txt") : o.calib;
+  if (!fs::exists(calib))
+    throw host::InputError(fmt::format("{}: no calibration (pass --calib, an ECD calib.txt)", calib.string()));
+  const host::CameraModel model = host::read_ecd_calibration(calib, *sensor);
+  const host::PinholeIntrinsics& k = model.intrinsics();
+  bool distorted = false;
+  for (double c : model.coefficients()) distorted = distorted || c != 0.0;
+  if (distorted) {
+    // Events are moved to the pinhole camera of the same intrinsics; those that leave it are dropped.
+    host::undistort_events(d.events, host::build_undistortion_map(model, k));
+  }
+  d.camera = {float(k.fx), float(k.fy), float(k.cx), float(k.cy), sensor->width, sensor->height};
+
+  const fs::path gt = o.groundtruth.empty() ? beside(o.data, "groundtruth.txt") : o.groundtruth;
+  if (fs::exists(gt)) d.groundtruth = host::read_tum(gt);
+  const fs::path frames = o.frames.empty() ? beside(o.data, "images.txt") : o.frames;
+  if (fs::exists(frames)) d.frame_list = frames;
+  return d;
+}
+
+void prepare_output(const fs::path& out, bool force) {
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out)) throw host::InputError(fmt::format("{}: exists and is not a folder", out.string()));
+    if (!fs::is_empty(out) && !force)
+      throw host::InputError(fmt::format("{}: exists and is not empty (pass --force to write into it)", out.string()));
+  }
+  fs::create_directories(out, ec);
+  if (ec) throw host::InputError(fmt::format("{}: cannot create: {}", out.string(), ec.message()));
+}
+
+int run(const RunOptions& o) {
+  const auto overrides = host::pipeline::parse_set_arguments(o.sets);
+  host::pipeline::Config config = !o.config.empty() ? host::pipeline::load_config(o.config, overrides)
+                                   : !o.preset.empty() ? host::pipeline::preset_config(o.preset, overrides)
+                                                       : host::pipeline::parse_config("", "defaults", overrides);
+  if (o.seed) config.run.seed = *o.seed;
+  if (o.dump_every) config.run.dump_every = *o.dump_every;
+  Dataset data = read_dataset(o);
+  prepare_output(o.out, o.force);
+
+  std::ofstream log(o.out / "log.txt");
+  auto note = [&](const std::string& line) {
+    log << line << "\n";
+    log.flush();
+  };
+  auto warn = [&](const std::string& message) {
+    note("warning: " + message);
+    std::fprintf(stderr, "%se2egs run: warning: %s\n", o.quiet ? "" : "\n", message.c_str());
+  };
+
+  engine::Context context({.device = o.device.device, .validation = o.device.validation});
+  engine::PipelineCache cache(context);
+  std::vector<double> reference_times;
+  if (data.groundtruth) reference_times = data.groundtruth->times();
+  host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, reference_times);
+  note(fmt::format("e2egs run: {} events, {}x{}, {} chunks, device {}", data.events.size(), data.camera.width,
+                   data.camera.height, reconstruction.boundaries().size() - 1, context.info().name));
+  install_interrupt_handler();
+
+  const auto start = std::chrono::steady_clock::now();
+  host::pipeline::RunContext run_context;
+  run_context.device = context.info().name;
+  run_context.data = o.data.string();
+  run_context.groundtruth = data.groundtruth;
+  run_context.frame_list = data.frame_list;
+  int status = 0;
+  try {
+    reconstruction.run(
+        [] { return interrupted(); },
+        [&](const host::pipeline::Progress& p) {
+          const std::string line =
+              fmt::format("{:<8} chunk {:>4}/{:<4} it {:>5}/{:<5} loss {:.5g}  {:.2f} M ev/s  {} Gaussians  ETA {:.0f} s",
+                          p.stage, p.chunk + 1, p.chunks, p.iteration, p.iterations, p.loss, p.events_per_second * 1e-6,
+                          p.gaussians, p.eta_seconds);
+          note(line);
+          if (!o.quiet) std::fprintf(stderr, "\r%s   ", line.c_str());
+        },
+        warn);
+  } catch (const host::pipeline::Interrupted&) {
+    run_context.status = "interrupted";
+    status = 130;
+  } catch (const host::pipeline::DivergenceError& e) {
+    run_context.status = std::string("diverged: ") + e.what();
+    std::fprintf(stderr, "\ne2egs run: error: %s\n", e.what());
+    status = 3;
+  }
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  run_context.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  host::pipeline::write_state(o.out, reconstruction, config);
+  if (status == 0) {
+    const std::string metrics = host::pipeline::write_evaluation(o.out, reconstruction, config, run_context);
+    fmt::print("{}\n", metrics);
+  }
+  note(fmt::format("{} after {:.1f} s; outputs in {}", run_context.status, run_context.wall_seconds, o.out.string()));
+  if (status == 130) std::fprintf(stderr, "e2egs run: interrupted; the state reached is saved in %s\n", o.out.c_str());
+  return status;
+}
+
+}  // namespace
+
+void register_run(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  auto* command = app.add_subcommand("run", "Reconstruct a scene and the camera trajectory from events alone");
+  command->footer(
+      "Writes DIR/: trajectory.txt (TUM, camera-to-world), gaussians.ply (3DGS), config.toml, log.txt,\n"
+      "renders/ (at the ground-truth frame times), dumps/ (--dump-every), metrics.json, report.html.\n"
+      "Beside the events it reads calib.txt, and when present groundtruth.txt and images.txt.");
+  command->add_option("--data", o->data, "Event data: a dataset folder or an event file")->required();
+  command->add_option("--out", o->out, "Output folder")->required();
+  command->add_option("--config", o->config, "TOML configuration (docs/config.md)")->check(CLI::ExistingFile);
+  command->add_option("--preset", o->preset, "tiny, replica or tum-vie");
+  command->add_option("--set", o->sets, "Override a key, e.g. --set init.mode=random (repeatable)");
+  command->add_option("--seed", o->seed, "Random seed (run.seed)");
+  command->add_option("--dump-every", o->dump_every, "Write inspection images every N iterations (run.dump_every)");
+  command->add_option("--format", o->format, "Event format (default: detected)");
+  command->add_option("--calib", o->calib, "Calibration (default: calib.txt beside the events)");
+  command->add_option("--groundtruth", o->groundtruth, "TUM ground truth (default: groundtruth.txt beside)");
+  command->add_option("--frames", o->frames, "Ground-truth frames list (default: images.txt beside)");
+  command->add_option("--width", o->width, "Sensor width (default: from the frames)");
+  command->add_option("--height", o->height, "Sensor height");
+  command->add_flag("--force", o->force, "Write into an existing, non-empty output folder");
+  command->add_flag("--quiet", o->quiet, "No progress line");
+  add_device_options(*command, o->device);
+  command->callback([o] {
+    const int status = run(*o);
+    if (status != 0) throw CLI::RuntimeError(status);
+  });
+}
+
+}  // namespace e2egs::tools
