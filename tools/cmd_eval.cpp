@@ -160,8 +160,8 @@ void register_eval(CLI::App& app) {
       "positions aligned by Umeyama (sim3: rotation, translation, scale, as IncEventGS reports), and\n"
       "the RMSE, mean, median, max, min and std of the position errors, as evo_ape prints them.\n"
       "Images: --frames is an images.txt ('timestamp relative/path' lines, paths relative to the\n"
-      "list); --renders is a folder with its own images.txt (the layout 'e2egs render' and 'run' are\n"
-      "to write) or such a list. Renders are paired with frames by nearest timestamp; PSNR raw and after\n"
+      "list); --renders is a folder with its own images.txt (the layout 'e2egs render' writes and 'run'\n"
+      "will) or such a list. Renders are paired with frames by nearest timestamp; PSNR raw and after\n"
       "EventNeRF's linear colour correction (one fit over all pairs in log(x^2.2 + 0.1)), SSIM (11x11\n"
       "Gaussian, sigma 1.5, valid windows). PSNR of identical images is capped at 100 dB.\n"
       "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp.");

@@ -25,5 +25,6 @@ void register_bench_edges(CLI::App& bench);
 void register_simulate(CLI::App& app);
 void register_edges(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_render(CLI::App& app);
 
 }  // namespace e2egs::tools

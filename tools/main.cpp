@@ -29,12 +29,17 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("e2egs ") + E2EGS_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
+  // One line, like every other error (CLI11's default adds a second, "Run with --help ...").
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("e2egs: error: {} (see --help)\n", e.what());
+  });
   e2egs::tools::register_devices(app);
   e2egs::tools::register_accumulate(app);
   e2egs::tools::register_bench(app);
   e2egs::tools::register_simulate(app);
   e2egs::tools::register_edges(app);
   e2egs::tools::register_eval(app);
+  e2egs::tools::register_render(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);

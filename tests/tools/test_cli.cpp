@@ -2,41 +2,14 @@
 
 #include "host/io/image_io.hpp"
 #include "tests/temp_dir.hpp"
+#include "tests/tools/cli_run.hpp"
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <random>
-#include <sys/wait.h>
-
-#ifndef E2EGS_BINARY
-#error "E2EGS_BINARY must name the e2egs executable"
-#endif
 
 namespace e2egs::testing {
 namespace {
-
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-CliRun run(const std::string& args) {
-  const std::string command = std::string(E2EGS_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
 
 // A small ECD events.txt with known contents; returns per-pixel (n+, n-) inside [t0, t1).
 struct Sample {
@@ -62,22 +35,22 @@ Sample write_sample(const TempDir& dir, double t0, double t1) {
 }
 
 TEST(Cli, VersionAndHelp) {
-  const CliRun version = run("--version");
+  const CliResult version = run_cli("--version");
   EXPECT_EQ(version.exit_code, 0);
-  EXPECT_TRUE(contains(version.output, "e2egs ")) << version.output;
+  EXPECT_TRUE(has(version.output, "e2egs ")) << version.output;
   for (const char* sub : {"", "devices", "accumulate", "simulate", "edges", "bench", "bench primitives",
                           "bench accumulate", "bench readers", "bench simulate", "bench edge-quality"}) {
-    const CliRun help = run(std::string(sub) + " --help");
+    const CliResult help = run_cli(std::string(sub) + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
-    EXPECT_TRUE(contains(help.output, "Usage")) << sub << ": " << help.output;
+    EXPECT_TRUE(has(help.output, "Usage")) << sub << ": " << help.output;
   }
 }
 
 TEST(Cli, DevicesListsAUsableDevice) {
-  const CliRun devices = run("devices");
+  const CliResult devices = run_cli("devices");
   EXPECT_EQ(devices.exit_code, 0) << devices.output;
-  EXPECT_TRUE(contains(devices.output, "usable (default)")) << devices.output;
-  EXPECT_TRUE(contains(devices.output, "float32 atom")) << devices.output;
+  EXPECT_TRUE(has(devices.output, "usable (default)")) << devices.output;
+  EXPECT_TRUE(has(devices.output, "float32 atom")) << devices.output;
 }
 
 TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
@@ -86,10 +59,10 @@ TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
   const float contrast = 0.25f;
   const Sample s = write_sample(dir, t0, t1);
   const auto out = dir / "map.exr";
-  const CliRun r = run("accumulate --validation --events " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
+  const CliResult r = run_cli("accumulate --validation --events " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
                     " --width 20 --height 10 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_FALSE(contains(r.output, "vulkan ")) << "validation messages:\n" << r.output;
+  EXPECT_FALSE(has(r.output, "vulkan ")) << "validation messages:\n" << r.output;
   const host::Image image = host::read_image(out);
   ASSERT_EQ(image.size.width, s.width);
   ASSERT_EQ(image.size.height, s.height);
@@ -106,7 +79,7 @@ TEST(Cli, AccumulatePngAndSensorSizeFromFrames) {
   host::write_image(dir / "seq/images/0.png", s.width, s.height, 1, frame);
   dir.write("seq/images.txt", "0.0 images/0.png\n");
   const auto out = dir / "map.png";
-  const CliRun r = run("accumulate --events " + (dir / "seq").string() + " --t0 0 --t1 1 --out " + out.string());
+  const CliResult r = run_cli("accumulate --events " + (dir / "seq").string() + " --t0 0 --t1 1 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const host::Image image = host::read_image(out);
   EXPECT_EQ(image.size.width, s.width);
@@ -141,11 +114,11 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
       {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
   };
   for (const Case& c : cases) {
-    const CliRun r = run(c.args);
+    const CliResult r = run_cli(c.args);
     EXPECT_NE(r.exit_code, 0) << c.args << "\n" << r.output;
-    EXPECT_TRUE(contains(r.output, c.expected)) << c.args << "\nexpected '" << c.expected << "' in:\n" << r.output;
+    EXPECT_TRUE(has(r.output, c.expected)) << c.args << "\nexpected '" << c.expected << "' in:\n" << r.output;
     // One line of error, no crash dump.
-    EXPECT_FALSE(contains(r.output, "terminate called")) << r.output;
+    EXPECT_FALSE(has(r.output, "terminate called")) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
     EXPECT_FALSE(std::filesystem::exists(dir / "out.xyz")) << c.args;
   }
@@ -166,18 +139,18 @@ TEST(CliSimulate, WritesBothFormatsAndAccumulateReadsThem) {
   TempDir dir;
   for (const std::string format : {"ecd", "h5"}) {
     const auto out = dir / format;
-    const CliRun r = run("simulate --quiet --validation --scene " + kTinyScene + " --out " + out.string() +
+    const CliResult r = run_cli("simulate --quiet --validation --scene " + kTinyScene + " --out " + out.string() +
                          " --format " + format + " --set duration=0.12 --set render.supersample=1");
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_FALSE(contains(r.output, "vulkan ")) << r.output;
+    EXPECT_FALSE(has(r.output, "vulkan ")) << r.output;
     for (const char* name : {"calib.txt", "groundtruth.txt", "images.txt", "depth.txt", "scene.toml", "simulate.txt",
                              "frames/frame_000000.png", "depth/depth_000000.exr"})
       EXPECT_TRUE(std::filesystem::exists(out / name)) << format << ": " << name;
     EXPECT_TRUE(std::filesystem::exists(out / (format == "ecd" ? "events.txt" : "tiny_room-events_left.h5")));
-    const CliRun a = run("accumulate --events " + out.string() + " --t0 0.02 --t1 0.1 --out " +
+    const CliResult a = run_cli("accumulate --events " + out.string() + " --t0 0.02 --t1 0.1 --out " +
                          (dir / (format + ".exr")).string());
     EXPECT_EQ(a.exit_code, 0) << a.output;
-    EXPECT_TRUE(contains(a.output, format == "ecd" ? "(ecd)" : "(tum-vie)")) << a.output;
+    EXPECT_TRUE(has(a.output, format == "ecd" ? "(ecd)" : "(tum-vie)")) << a.output;
   }
   // Both formats hold the same events; HDF5 stores whole microseconds, so only events within
   // 0.5 us of a window end may fall on the other side.
@@ -191,19 +164,19 @@ TEST(CliSimulate, WritesBothFormatsAndAccumulateReadsThem) {
 TEST(CliSimulate, RefusesToOverwriteAndReportsSceneErrors) {
   TempDir dir;
   std::filesystem::create_directories(dir / "taken");
-  CliRun r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "taken").string());
+  CliResult r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "taken").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(contains(r.output, "--force")) << r.output;
-  r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set sensor.colour=1");
+  EXPECT_TRUE(has(r.output, "--force")) << r.output;
+  r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set sensor.colour=1");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(contains(r.output, "'sensor.colour' is not a known scene key")) << r.output;
-  r = run("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set duration");
+  EXPECT_TRUE(has(r.output, "'sensor.colour' is not a known scene key")) << r.output;
+  r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set duration");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(contains(r.output, "expected key=value")) << r.output;
+  EXPECT_TRUE(has(r.output, "expected key=value")) << r.output;
   const auto bad = dir.write("bad.toml", "duration = 1\n[camera]\nwidth = \"wide\"\n");
-  r = run("simulate --quiet --scene " + bad.string() + " --out " + (dir / "x").string());
+  r = run_cli("simulate --quiet --scene " + bad.string() + " --out " + (dir / "x").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(contains(r.output, "bad.toml:3: 'camera.width' must be an integer")) << r.output;
+  EXPECT_TRUE(has(r.output, "bad.toml:3: 'camera.width' must be an integer")) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
 }
 
@@ -216,10 +189,10 @@ namespace {
 TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
   TempDir dir;
   const auto data = std::string(E2EGS_SOURCE_DIR) + "/assets/samples/moving_gratings";
-  const CliRun r = run("edges --validation --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
+  const CliResult r = run_cli("edges --validation --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
                        (dir / "m.exr").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_FALSE(contains(r.output, "vulkan ")) << r.output;
+  EXPECT_FALSE(has(r.output, "vulkan ")) << r.output;
   const host::Image m = host::read_image(dir / "m.exr");
   EXPECT_EQ(m.size.width, 160u);
   float max = 0;
@@ -232,13 +205,13 @@ TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
   EXPECT_TRUE(std::filesystem::exists(dir / "m_raw.exr"));
   EXPECT_TRUE(std::filesystem::exists(dir / "m_scores.exr"));
   // The GPU kernels and the CPU reference agree (tolerances of tests/edges/test_edge_map_gpu.cpp).
-  const CliRun cpu = run("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
+  const CliResult cpu = run_cli("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --patch-size 16 --out " +
                          (dir / "c.exr").string());
   ASSERT_EQ(cpu.exit_code, 0) << cpu.output;
   const host::Image c = host::read_image(dir / "c.exr");
   ASSERT_EQ(c.pixels.size(), m.pixels.size());
   for (size_t i = 0; i < c.pixels.size(); ++i) ASSERT_NEAR(c.pixels[i], m.pixels[i], 1e-4) << i;
-  const CliRun bad = run("edges --data " + data + " --t0 0.05 --t1 0.15 --windows 1 --out " + (dir / "x.png").string());
+  const CliResult bad = run_cli("edges --data " + data + " --t0 0.05 --t1 0.15 --windows 1 --out " + (dir / "x.png").string());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
