@@ -29,5 +29,6 @@ void register_simulate(CLI::App& app);
 void register_edges(CLI::App& app);
 void register_eval(CLI::App& app);
 void register_run(CLI::App& app);
+void register_render(CLI::App& app);
 
 }  // namespace e2egs::tools
