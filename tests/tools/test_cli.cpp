@@ -39,13 +39,9 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_TRUE(has(version.output, "e2egs ")) << version.output;
   for (const char* sub : {"", "devices", "accumulate", "simulate", "edges", "bench", "bench primitives",
-<<<<<<< HEAD
-                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality", "bench optim"}) {
-    const CliRun help = run(std::string(sub) + " --help");
-=======
-                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality"}) {
+                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality", "bench optim",
+                          "bench loss", "bench splat", "run", "eval", "render"}) {
     const CliResult help = run_cli(std::string(sub) + " --help");
->>>>>>> helper/render
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_TRUE(has(help.output, "Usage")) << sub << ": " << help.output;
   }
