@@ -26,8 +26,12 @@ layout(std430, binding = LOSS_BACKWARD_BINDING_GRAD1) writeonly buffer Grad1 { f
 layout(push_constant) uniform Push { LossBackwardPush pc; };
 
 // Packed and blocked as in forward.comp.
-shared vec4 s_in[SPAN * SPAN];         // the terms (loss_shared.h), zero outside the image
-shared vec3 s_rows[SPAN * LOSS_TILE];  // their horizontal blurs
+shared vec4 s_in[SPAN * SPAN];            // the terms (loss_shared.h), zero outside the image
+shared vec2 s_rows[SPAN * LOSS_TILE];     // horizontal blurs of t.y, t.z (no vec3: its stride may be 16)
+shared float s_rows_w[SPAN * LOSS_TILE];  // and of t.w
+#if SPAN * SPAN * 16 + SPAN * LOSS_TILE * 12 > LOSS_MAX_SHARED_BYTES
+#error "backward tiles exceed the shared memory every Vulkan device has"
+#endif
 
 void write_gradients(ivec2 q, vec3 blurred, float d_edge_sum, float inv_pixels) {
   const uint p = uint(q.y) * pc.width + uint(q.x);
@@ -76,7 +80,10 @@ void main() {
         if (k < LOSS_SSIM_TAPS) sums[o] += pc.transform.taps[k] * v;
       }
     }
-    for (uint o = 0; o < LOSS_BLOCK; ++o) s_rows[row * LOSS_TILE + column + o] = sums[o];
+    for (uint o = 0; o < LOSS_BLOCK; ++o) {
+      s_rows[row * LOSS_TILE + column + o] = sums[o].xy;
+      s_rows_w[row * LOSS_TILE + column + o] = sums[o].z;
+    }
   }
   barrier();
 
@@ -85,7 +92,8 @@ void main() {
   vec3 sums[LOSS_BLOCK];
   for (uint o = 0; o < LOSS_BLOCK; ++o) sums[o] = vec3(0.0);
   for (uint j = 0; j < WINDOW; ++j) {
-    const vec3 v = s_rows[(row + j) * LOSS_TILE + column];
+    const uint at = (row + j) * LOSS_TILE + column;
+    const vec3 v = vec3(s_rows[at], s_rows_w[at]);
     for (uint o = 0; o < LOSS_BLOCK; ++o) {
       const uint k = j - o;
       if (k < LOSS_SSIM_TAPS) sums[o] += pc.transform.taps[k] * v;

@@ -28,9 +28,12 @@ layout(push_constant) uniform Push { LossForwardPush pc; };
 shared vec2 s_ab[SPAN * SPAN];             // (E, E_hat), zero outside the image
 shared vec4 s_rows[SPAN * LOSS_TILE];      // horizontal blurs of (a, b, a^2, b^2)
 shared float s_rows_ab[SPAN * LOSS_TILE];  // and of ab
-shared float s_edge[LOSS_WORKGROUP_SIZE];  // per subgroup
-shared float s_dssim[LOSS_WORKGROUP_SIZE];
-shared uint s_pixels[LOSS_WORKGROUP_SIZE];
+shared float s_edge[LOSS_MAX_SUBGROUPS];   // per subgroup
+shared float s_dssim[LOSS_MAX_SUBGROUPS];
+shared uint s_pixels[LOSS_MAX_SUBGROUPS];
+#if SPAN * SPAN * 8 + SPAN * LOSS_TILE * 20 + LOSS_MAX_SUBGROUPS * 12 > LOSS_MAX_SHARED_BYTES
+#error "forward tiles exceed the shared memory every Vulkan device has"
+#endif
 
 float events_hat(uint p) {
   return log_intensity(intensity1[pc.intensity1 + p], pc.transform) -

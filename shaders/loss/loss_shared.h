@@ -32,6 +32,8 @@
 #define LOSS_SSIM_C1 (0.01 * 0.01)
 #define LOSS_SSIM_C2 (0.03 * 0.03)
 #define LOSS_FINALIZE_WORKGROUP_SIZE 256
+#define LOSS_MAX_SUBGROUPS (LOSS_WORKGROUP_SIZE / 4)  // the engine requires subgroups of >= 4
+#define LOSS_MAX_SHARED_BYTES 16384                   // Vulkan's minimum maxComputeSharedMemorySize
 
 // LossForwardPush::log_mode, LossBackwardPush::log_mode
 #define LOSS_LOG_LINLOG 0u  // x = 255 I; x ln(20) / 20 below x = 20, ln x from 20 up
