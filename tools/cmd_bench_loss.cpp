@@ -76,11 +76,11 @@ void bench_loss(const BenchLossOptions& o) {
     for (int i = 0; i < 2; ++i) per_pass[i].push_back(profiler.total_ms(passes[i]));
     gpu.push_back(per_pass[0].back() + per_pass[1].back());
   }
-  fmt::print("| {:<22} | {:>10} |\n", "pass", "GPU ms");
-  fmt::print("|{:-<24}|{:->12}|\n", "", "");
-  for (int i = 0; i < 2; ++i) fmt::print("| {:<22} | {:>10.3f} |\n", passes[i], median(per_pass[i]));
-  fmt::print("| {:<22} | {:>10.3f} |\n", "forward + backward, GPU", median(gpu));
-  fmt::print("| {:<22} | {:>10.3f} |\n", "forward + backward, wall", median(wall));
+  fmt::print("| {:<24} | {:>10} |\n", "pass", "GPU ms");
+  fmt::print("|{:-<26}|{:->12}|\n", "", "");
+  for (int i = 0; i < 2; ++i) fmt::print("| {:<24} | {:>10.3f} |\n", passes[i], median(per_pass[i]));
+  fmt::print("| {:<24} | {:>10.3f} |\n", "forward + backward, GPU", median(gpu));
+  fmt::print("| {:<24} | {:>10.3f} |\n", "forward + backward, wall", median(wall));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -70,7 +71,8 @@ float linlog_knee() {
 shared::LossTransform transform_push(const EventLossSettings& s) {
   shared::LossTransform t{};
   t.log_mode = static_cast<uint32_t>(s.transform);
-  t.knee = linlog_knee();
+  static const float knee = linlog_knee();
+  t.knee = knee;
   t.epsilon = s.log_epsilon;
   // The oracle's window, normalised in double and rounded once.
   double taps[LOSS_SSIM_TAPS], sum = 0.0;
@@ -84,43 +86,16 @@ shared::LossTransform transform_push(const EventLossSettings& s) {
 
 VkDeviceSize plane_bytes(uint32_t w, uint32_t h) { return VkDeviceSize{w} * h * sizeof(float); }
 
-}  // namespace
-
-EventLoss::EventLoss(const engine::Context& context, engine::PipelineCache& cache, uint32_t width, uint32_t height)
-    : context_(context),
-      width_(width),
-      height_(height),
-      tiles_x_((width + LOSS_TILE - 1) / LOSS_TILE),
-      tiles_y_((height + LOSS_TILE - 1) / LOSS_TILE),
-      forward_(cache.get({"loss/forward", 8, sizeof(shared::LossForwardPush)})),
-      finalize_(cache.get({"loss/finalize", 2, sizeof(shared::LossFinalizePush)})),
-      backward_(cache.get({"loss/backward", 8, sizeof(shared::LossBackwardPush)})) {
-  if (width == 0 || height == 0) fail(fmt::format("image size {}x{} is empty", width, height));
-  const VkDeviceSize terms = LOSS_TERM_COMPONENTS * sizeof(float) * (VkDeviceSize{width} * height + VkDeviceSize{tiles_x_} * tiles_y_);
-  if (terms > context.info().max_storage_buffer_range)
-    fail(fmt::format("{}x{} needs {} bytes of scratch, more than the device's storage-buffer range {}", width, height,
-                     terms, context.info().max_storage_buffer_range));
-  const auto& limits = context.info().max_workgroup_count;
-  if (tiles_x_ > limits[0] || tiles_y_ > limits[1])
-    fail(fmt::format("{}x{} needs {}x{} workgroups, beyond the device's limit", width, height, tiles_x_, tiles_y_));
-  pixels_ = engine::device_buffer<float>(context, LOSS_PIXEL_COMPONENTS * pixels(), "loss E_hat and mask");
-  terms_ = engine::Buffer(context, terms, engine::MemoryUsage::Device, "loss terms and tile sums");
+constexpr VkDeviceSize result_bytes = sizeof(shared::LossResult);
+bool uses_alpha(const EventLossSettings& s) { return s.alpha_threshold > 0.0f; }
+bool uses_edges(const EventLossSettings& s) { return s.beta != 0.0f; }
+bool has_gradients(const EventLossOutputs& out) {
+  return out.grad_intensity0.buffer != VK_NULL_HANDLE || out.grad_intensity1.buffer != VK_NULL_HANDLE;
 }
 
-std::vector<float> EventLoss::download_pixel_component(uint32_t component) const {
-  const std::vector<float> all = engine::download<float>(context_, pixels_, LOSS_PIXEL_COMPONENTS * pixels());
-  std::vector<float> out(pixels());
-  for (size_t i = 0; i < out.size(); ++i) out[i] = all[LOSS_PIXEL_COMPONENTS * i + component];
-  return out;
-}
-
-std::vector<float> EventLoss::download_events_hat() const { return download_pixel_component(0); }
-std::vector<float> EventLoss::download_mask() const { return download_pixel_component(1); }
-
-void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, const EventLossOutputs& out,
-                       const EventLossSettings& s, uint32_t slot, float gradient_weight) {
-  const engine::DeviceInfo& device = context_.info();
-  const VkDeviceSize bytes = plane_bytes(width_, height_);
+// Every rule record() enforces, before anything is recorded.
+void check_evaluation(const EventLossInputs& in, const EventLossOutputs& out, const EventLossSettings& s, uint32_t slot,
+                      float gradient_weight, VkDeviceSize bytes, const engine::DeviceInfo& device) {
   check_finite(s.beta, "beta");
   check_finite(s.lambda, "lambda");
   check_finite(s.alpha_threshold, "alpha_threshold");
@@ -129,16 +104,13 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
   if (s.transform != IntensityTransform::LinLog && s.transform != IntensityTransform::Log)
     fail(fmt::format("unknown intensity transform {}", static_cast<uint32_t>(s.transform)));
 
-  const bool use_alpha = s.alpha_threshold > 0.0f;
-  const bool use_edges = s.beta != 0.0f;
-  const bool backward = out.grad_intensity0.buffer != VK_NULL_HANDLE || out.grad_intensity1.buffer != VK_NULL_HANDLE;
+  const bool use_alpha = uses_alpha(s), use_edges = uses_edges(s), backward = has_gradients(out);
   check_range(in.intensity0, bytes, 4, "intensity I0", device);
   check_range(in.intensity1, bytes, 4, "intensity I1", device);
   check_range(in.events, bytes, 4, "event map E", device);
   if (use_alpha) check_range(in.alpha0, bytes, 4, "alpha of I0 (alpha_threshold > 0)", device);
   if (use_alpha) check_range(in.alpha1, bytes, 4, "alpha of I1 (alpha_threshold > 0)", device);
   if (use_edges) check_range(in.edges, bytes, 4, "edge map M (beta != 0)", device);
-  constexpr VkDeviceSize result_bytes = sizeof(shared::LossResult);
   check_range(out.results, result_bytes * (VkDeviceSize{slot} + 1), result_bytes,
               fmt::format("results (slot {})", slot).c_str(), device);
   if (backward) {
@@ -169,7 +141,47 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
     for (size_t j = 0; j < i; ++j)
       if (overlaps(writes[i].range, writes[j].range)) fail(fmt::format("{} overlaps {}", writes[i].name, writes[j].name));
   }
+}
 
+}  // namespace
+
+EventLoss::EventLoss(const engine::Context& context, engine::PipelineCache& cache, uint32_t width, uint32_t height)
+    : context_(context),
+      width_(width),
+      height_(height),
+      tiles_x_((width + LOSS_TILE - 1) / LOSS_TILE),
+      tiles_y_((height + LOSS_TILE - 1) / LOSS_TILE),
+      forward_(cache.get({"loss/forward", 8, sizeof(shared::LossForwardPush)})),
+      finalize_(cache.get({"loss/finalize", 2, sizeof(shared::LossFinalizePush)})),
+      backward_(cache.get({"loss/backward", 8, sizeof(shared::LossBackwardPush)})) {
+  if (width == 0 || height == 0) fail(fmt::format("image size {}x{} is empty", width, height));
+  const VkDeviceSize terms =
+      LOSS_TERM_COMPONENTS * sizeof(float) * (VkDeviceSize{width} * height + VkDeviceSize{tiles_x_} * tiles_y_);
+  if (terms > context.info().max_storage_buffer_range)
+    fail(fmt::format("{}x{} needs {} bytes of scratch, more than the device's storage-buffer range {}", width, height,
+                     terms, context.info().max_storage_buffer_range));
+  const auto& limits = context.info().max_workgroup_count;
+  if (tiles_x_ > limits[0] || tiles_y_ > limits[1])
+    fail(fmt::format("{}x{} needs {}x{} workgroups, beyond the device's limit", width, height, tiles_x_, tiles_y_));
+  pixels_ = engine::device_buffer<float>(context, LOSS_PIXEL_COMPONENTS * pixels(), "loss E_hat and mask");
+  terms_ = engine::Buffer(context, terms, engine::MemoryUsage::Device, "loss terms and tile sums");
+}
+
+std::vector<float> EventLoss::download_pixel_component(uint32_t component) const {
+  const std::vector<float> all = engine::download<float>(context_, pixels_, LOSS_PIXEL_COMPONENTS * pixels());
+  std::vector<float> out(pixels());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = all[LOSS_PIXEL_COMPONENTS * i + component];
+  return out;
+}
+
+std::vector<float> EventLoss::download_events_hat() const { return download_pixel_component(0); }
+std::vector<float> EventLoss::download_mask() const { return download_pixel_component(1); }
+
+void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, const EventLossOutputs& out,
+                       const EventLossSettings& s, uint32_t slot, float gradient_weight) {
+  const VkDeviceSize bytes = plane_bytes(width_, height_);
+  check_evaluation(in, out, s, slot, gradient_weight, bytes, context_.info());
+  const bool use_alpha = uses_alpha(s), use_edges = uses_edges(s), backward = has_gradients(out);
   const Bound i0 = bind(in.intensity0, bytes, 4), i1 = bind(in.intensity1, bytes, 4);
   const Bound events = bind(in.events, bytes, 4);
   // Unused inputs bind a buffer the kernel never reads, because every binding needs one.
@@ -184,7 +196,9 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
   {
     engine::PassScope pass(batch, "loss forward");
     batch.barrier();
-    const shared::LossForwardPush push{width_,    height_,    tiles_x_,   s.border,      s.alpha_threshold,
+    // Any border of half the image or more counts nothing; the clamp keeps int(border) positive.
+    const uint32_t border = std::min(s.border, std::max(width_, height_));
+    const shared::LossForwardPush push{width_,    height_,    tiles_x_,   border,        s.alpha_threshold,
                                        s.beta,    i0.element, i1.element, a0.element,    a1.element,
                                        events.element, edges.element, transform};
     batch.dispatch(forward_,

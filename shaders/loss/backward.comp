@@ -33,9 +33,9 @@ shared float s_rows_w[SPAN * LOSS_TILE];  // and of t.w
 #error "backward tiles exceed the shared memory every Vulkan device has"
 #endif
 
-void write_gradients(ivec2 q, vec3 blurred, float d_edge_sum, float inv_pixels) {
+void write_gradients(ivec2 q, vec3 blurred, float edge_term, float inv_pixels) {
   const uint p = uint(q.y) * pc.width + uint(q.x);
-  const float d_edge = d_edge_sum * inv_pixels;
+  const float d_edge = edge_term * inv_pixels;
   const float d_dssim = (blurred.x + 2.0 * pixels[p].x * blurred.y + events[pc.events + p] * blurred.z) * inv_pixels;
   const float d_events_hat = pc.weight * ((1.0 - pc.lambda) * d_edge + pc.lambda * d_dssim);
   grad1[pc.grad1 + p] = d_events_hat * log_intensity_derivative(intensity1[pc.intensity1 + p], pc.transform);

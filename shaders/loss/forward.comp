@@ -1,7 +1,8 @@
 #version 460
-// One tile of the loss forward pass (loss_shared.h). E_hat is recomputed on the 5 px halo rather
-// than read from a previous pass: two extra logs per halo pixel cost less than another pass over
-// memory on bandwidth-bound devices. Pixels outside the image enter the blurs as zeros.
+// One tile of the loss forward pass (loss_shared.h). E_hat is recomputed on the 5 px halo (2.6x
+// the tile's logs) rather than read from an earlier pass, which would cost another dispatch,
+// barrier and round trip of a plane through memory. Pixels outside the image enter the blurs as
+// zeros.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
@@ -31,6 +32,9 @@ shared float s_rows_ab[SPAN * LOSS_TILE];  // and of ab
 shared float s_edge[LOSS_MAX_SUBGROUPS];   // per subgroup
 shared float s_dssim[LOSS_MAX_SUBGROUPS];
 shared uint s_pixels[LOSS_MAX_SUBGROUPS];
+#if SPAN * STRIPS > LOSS_WORKGROUP_SIZE || LOSS_TILE * STRIPS > LOSS_WORKGROUP_SIZE
+#error "a blur pass has more items than the workgroup has threads"
+#endif
 #if SPAN * SPAN * 8 + SPAN * LOSS_TILE * 20 + LOSS_MAX_SUBGROUPS * 12 > LOSS_MAX_SHARED_BYTES
 #error "forward tiles exceed the shared memory every Vulkan device has"
 #endif

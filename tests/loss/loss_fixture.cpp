@@ -90,7 +90,8 @@ LossRun run_event_loss(const engine::Context& context, engine::PipelineCache& ca
   fill_garbage(context, maps);
   engine::upload(context, maps, p.events, kEventsAt * 4);
   engine::upload(context, maps, p.edges, edges_at * 4);
-  engine::Buffer results = engine::device_buffer<shared::LossResult>(context, LossRun::kSlots, "test loss results");
+  constexpr VkDeviceSize kResult = sizeof(shared::LossResult);
+  engine::Buffer results = engine::device_buffer<shared::LossResult>(context, LossRun::kSlots + 1, "test loss results");
   const size_t grad1_at = LossRun::kHead + n + LossRun::kGap;
   const size_t grad_floats = grad1_at + n + LossRun::kTail;
   engine::Buffer grads = engine::device_buffer<float>(context, grad_floats, "test loss gradients");
@@ -109,7 +110,7 @@ LossRun run_event_loss(const engine::Context& context, engine::PipelineCache& ca
   in.events = engine::BufferRange(maps, kEventsAt * 4, plane);
   if (options.bind_edges) in.edges = engine::BufferRange(maps, edges_at * 4, plane);
   host::EventLossOutputs out;
-  out.results = engine::BufferRange(results);
+  out.results = engine::BufferRange(results, kResult, LossRun::kSlots * kResult);
   if (options.gradients) {
     out.grad_intensity0 = engine::BufferRange(grads, LossRun::kHead * 4, plane);
     out.grad_intensity1 = engine::BufferRange(grads, grad1_at * 4, plane);
@@ -119,7 +120,8 @@ LossRun run_event_loss(const engine::Context& context, engine::PipelineCache& ca
   batch.submit_and_wait();
 
   LossRun r;
-  r.results = host::download_loss_results(context, results, LossRun::kSlots);
+  r.before_results = host::download_loss_results(context, results, 1)[0];
+  r.results = host::download_loss_results(context, results, LossRun::kSlots, kResult);
   r.gradients = engine::download<float>(context, grads, grad_floats);
   r.grad0 = slice(r.gradients, LossRun::kHead, n);
   r.grad1 = slice(r.gradients, grad1_at, n);

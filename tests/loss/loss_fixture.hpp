@@ -30,11 +30,13 @@ float linlog_knee_float();
 // One GPU evaluation laid out as a renderer and a trainer would: each intensity plane at the start
 // of a render buffer with its alpha plane right after (offset width * height * 4, unaligned for odd
 // sizes), E and M at odd offsets inside one buffer, the result in slot kSlot of kSlots, the two
-// gradients at odd offsets inside one buffer. Every output buffer starts as garbage.
+// gradients at odd offsets inside one buffer. The results range starts one LossResult into its
+// buffer (not at a multiple of 256 bytes). Every output buffer starts as garbage.
 struct LossRun {
   static constexpr uint32_t kSlots = 4, kSlot = 2;
   static constexpr size_t kHead = 3, kGap = 5, kTail = 7;  // garbage floats around the gradients
-  std::vector<shared::LossResult> results;                 // all kSlots
+  std::vector<shared::LossResult> results;                 // all kSlots of the range
+  shared::LossResult before_results;                        // the element before the range
   std::vector<float> gradients;                            // the whole buffer, margins included
   std::vector<float> grad0, grad1, events_hat, mask;
 };

@@ -70,6 +70,7 @@ void expect_matches_reference(const LossPlanes& planes, const EventLossSettings&
   expect_loss_near(r.edge, ref.loss.edge, "L_edge");
   expect_loss_near(r.dssim, ref.loss.dssim, "L_dssim");
   expect_loss_near(r.total, ref.loss.total, "total");
+  EXPECT_TRUE(is_garbage(run.before_results)) << "the result before the results range was written";
   for (uint32_t slot = 0; slot < LossRun::kSlots; ++slot)
     if (slot != LossRun::kSlot) {
       EXPECT_TRUE(is_garbage(run.results[slot])) << "result slot " << slot << " written";
@@ -174,9 +175,11 @@ TEST_F(EventLossGpu, EmptyMaskGivesZeroLossAndGradients) {
   const LossPlanes p = random_loss_planes(23, 19, 22, IntensityTransform::LinLog);
   EventLossSettings by_border;
   by_border.border = 10;  // 2 * 10 > 19 rows
+  EventLossSettings huge_border;
+  huge_border.border = UINT32_MAX;
   EventLossSettings by_alpha;
   by_alpha.alpha_threshold = 1.0f;  // no alpha exceeds 1
-  for (const EventLossSettings& s : {by_border, by_alpha}) {
+  for (const EventLossSettings& s : {by_border, huge_border, by_alpha}) {
     const LossRun gpu = run(p, s, 0.5f);
     const shared::LossResult& r = gpu.results[LossRun::kSlot];
     EXPECT_EQ(r.pixels, 0u);

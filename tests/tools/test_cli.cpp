@@ -66,11 +66,20 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_TRUE(contains(version.output, "e2egs ")) << version.output;
   for (const char* sub : {"", "devices", "accumulate", "simulate", "edges", "bench", "bench primitives",
-                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality"}) {
+                          "bench accumulate", "bench readers", "bench simulate", "bench edge-quality",
+                          "bench loss"}) {
     const CliRun help = run(std::string(sub) + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_TRUE(contains(help.output, "Usage")) << sub << ": " << help.output;
   }
+}
+
+TEST(Cli, BenchLossTimesBothPasses) {
+  const CliRun r = run("bench loss --validation --width 37 --height 21 --repeats 2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "loss forward")) << r.output;
+  EXPECT_TRUE(contains(r.output, "loss backward")) << r.output;
+  EXPECT_FALSE(contains(r.output, "vulkan ")) << "validation messages:\n" << r.output;
 }
 
 TEST(Cli, DevicesListsAUsableDevice) {
