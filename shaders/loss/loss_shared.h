@@ -35,7 +35,7 @@
 #define LOSS_MAX_SUBGROUPS (LOSS_WORKGROUP_SIZE / 4)  // the engine requires subgroups of >= 4
 #define LOSS_MAX_SHARED_BYTES 16384                   // Vulkan's minimum maxComputeSharedMemorySize
 
-// LossForwardPush::log_mode, LossBackwardPush::log_mode
+// LossTransform::log_mode
 #define LOSS_LOG_LINLOG 0u  // x = 255 I; x ln(20) / 20 below x = 20, ln x from 20 up
 #define LOSS_LOG_PLAIN 1u   // log(epsilon + I)
 #define LOSS_LINLOG_KNEE 20.0  // on the 0..255 scale
@@ -71,7 +71,8 @@
 #define LOSS_BACKWARD_BINDING_GRAD1 7
 
 SHARED_BEGIN
-// The normalised 11-tap Gaussian (sigma 1.5) and the lin-log branch point, shared by the passes.
+// The intensity transform L and the SSIM window (normalised 11-tap Gaussian, sigma 1.5), the same
+// for forward and backward.
 struct LossTransform {
   uint log_mode;     // LOSS_LOG_*
   float knee;        // lin-log: I < knee exactly when 255 I < 20 in exact arithmetic
