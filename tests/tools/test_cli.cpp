@@ -47,6 +47,14 @@ TEST(Cli, VersionAndHelp) {
   }
 }
 
+TEST(Cli, BenchLossTimesBothPasses) {
+  const CliResult r = run_cli("bench loss --validation --width 37 --height 21 --repeats 2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "loss forward")) << r.output;
+  EXPECT_TRUE(has(r.output, "loss backward")) << r.output;
+  EXPECT_FALSE(has(r.output, "vulkan ")) << "validation messages:\n" << r.output;
+}
+
 TEST(Cli, DevicesListsAUsableDevice) {
   const CliResult devices = run_cli("devices");
   EXPECT_EQ(devices.exit_code, 0) << devices.output;
