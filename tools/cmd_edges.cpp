@@ -11,6 +11,7 @@
 #include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
 #include "tools/commands.hpp"
+#include "tools/edge_options.hpp"
 #include "tools/edge_windows.hpp"
 #include "tools/event_input.hpp"
 
@@ -28,8 +29,7 @@ struct EdgesOptions {
   double t0 = 0, t1 = 0;
   float contrast = 0.2f;
   uint32_t width = 0, height = 0;
-  host::EdgeMapParams params;
-  std::string rule = "otsu";
+  EdgeMapOptions edge;
   bool cpu = false;
   DeviceOptions device;
 };
@@ -51,7 +51,7 @@ std::filesystem::path beside(const std::filesystem::path& out, const std::string
 
 void run_edges(EdgesOptions o) {
   using host::InputError;
-  o.params.rule = o.rule == "mad" ? host::PatchThresholdRule::MedianMad : host::PatchThresholdRule::Otsu;
+  const host::EdgeMapParams params = o.edge.resolved();
   for (const auto& path : {o.out, beside(o.out, "_raw"), beside(o.out, "_scores")}) host::check_writable(path);
 
   const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
@@ -61,17 +61,17 @@ void run_edges(EdgesOptions o) {
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
   const host::DeviceEvents device_events(context, events);
-  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, o.params.windows,
+  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, params.windows,
                                              {o.contrast, o.contrast});
   host::EdgeMapResult result;
   if (o.cpu) {
-    result = host::compute_edge_map(*sensor, maps.maps, o.params);
+    result = host::compute_edge_map(*sensor, maps.maps, params);
   } else {
     std::vector<float> flat;
     for (const auto& m : maps.maps) flat.insert(flat.end(), m.begin(), m.end());
     engine::Buffer device_maps = engine::device_buffer<float>(context, flat.size(), "edge input maps");
     engine::upload(context, device_maps, flat);
-    host::EdgeMapBuffers buffers(context, *sensor, o.params);
+    host::EdgeMapBuffers buffers(context, *sensor, params);
     engine::Profiler profiler;
     result = host::EdgeMapKernels(cache).compute(device_maps, buffers, o.device.profile ? &profiler : nullptr);
     if (o.device.profile) fmt::print("{}", profiler.report());
@@ -88,7 +88,7 @@ void run_edges(EdgesOptions o) {
   write_scalar(beside(o.out, "_scores"), sensor->width, sensor->height, scores.values);
   fmt::print("edge map of {} events in {} windows over [{}, {}) s: {} of {} patches above tau = {:.4g}; wrote {}, "
              "{}, {}\n",
-             maps.events, o.params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
+             maps.events, params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
              o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
 }
 
@@ -110,14 +110,7 @@ void register_edges(CLI::App& app) {
   command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
   command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)");
   command->add_option("--height", o->height, "Sensor height");
-  command->add_option("--windows", o->params.windows, "T, event maps")->capture_default_str()->check(CLI::Range(2, 64));
-  command->add_option("--patch-size", o->params.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
-  command->add_option("--overlap", o->params.overlap, "rho, in [0, 1)")->capture_default_str()->check(CLI::Range(0.0, 0.999));
-  command->add_option("--sigma", o->params.sigma, "G_sigma on each event map, pixels")->capture_default_str();
-  command->add_option("--rule", o->rule, "Patch threshold: otsu or mad")->check(CLI::IsMember({"otsu", "mad"}))->capture_default_str();
-  command->add_option("--mad-k", o->params.mad_k, "k of the mad rule")->capture_default_str();
-  command->add_option("--sigma-post", o->params.sigma_post, "Smoothing of M_raw, pixels")->capture_default_str();
-  command->add_option("--closing-radius", o->params.closing_radius, "Morphological closing radius")->capture_default_str();
+  add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });

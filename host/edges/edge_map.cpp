@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -91,20 +92,22 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
       scores.push_back(c);
     }
 
-  // Step 4: adaptive threshold. Without an Otsu split every score is equal and none exceeds it.
-  if (params.rule == PatchThresholdRule::Otsu)
-    r.tau = otsu_threshold(scores).value_or(scores.front());
-  else
-    r.tau = median_mad_threshold(scores, params.mad_k);
+  // Step 4.
+  r.tau = patch_threshold(scores, params);
 
-  // Step 5: per-pixel maximum over the edge patches.
+  // Step 5: R, then the largest R / sqrt(C) over the edge patches covering each pixel.
+  ScalarMap response(size.width, size.height);
+  for (const ScalarMap& d : diffs)
+    for (size_t i = 0; i < pixels; ++i) response.values[i] = std::max(response.values[i], d.values[i]);
   r.raw = ScalarMap(size.width, size.height);
   for (EdgePatch& patch : r.patches) {
     patch.edge = patch.score > r.tau;
     if (!patch.edge) continue;
     ++r.edge_patches;
+    const double scale = std::sqrt(patch.score);
     for (uint32_t y = patch.y; y < patch.y + r.patch_size; ++y)
-      for (uint32_t x = patch.x; x < patch.x + r.patch_size; ++x) r.raw.at(x, y) = std::max(r.raw.at(x, y), patch.score);
+      for (uint32_t x = patch.x; x < patch.x + r.patch_size; ++x)
+        r.raw.at(x, y) = std::max(r.raw.at(x, y), response.at(x, y) / scale);
   }
   normalise_to_max(r.raw);
 
@@ -115,6 +118,20 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
 }
 
 }  // namespace
+
+double patch_threshold(std::span<const double> scores, const EdgeMapParams& params) {
+  std::vector<double> logs;
+  double largest = 0.0;
+  for (double c : scores)
+    if (c > 0.0) {
+      logs.push_back(std::log(c));
+      largest = std::max(largest, c);
+    }
+  if (logs.empty()) return 0.0;
+  if (params.rule == PatchThresholdRule::MedianMad) return std::exp(median_mad_threshold(logs, params.mad_k));
+  const std::optional<double> split = otsu_threshold(logs);
+  return split ? std::exp(*split) : largest;
+}
 
 uint32_t patch_stride(uint32_t patch_size, double overlap) {
   return static_cast<uint32_t>(std::max<long>(1, std::lround(patch_size * (1.0 - overlap))));

@@ -8,18 +8,32 @@
 //   3. p x p patches at stride max(1, round(p (1 - rho))) from 0; along each axis one more patch
 //      is aligned to the far border when the stride grid does not end there, so every pixel lies in
 //      at least one patch. Patch score C(P) = max_t Var(D_t(P)), population variance over p*p.
-//   4. tau from the patch scores (Otsu by default, or median + k * MAD); P is an edge patch when
-//      C(P) > tau.
-//   5. M_raw(x) = max of C(P) over the edge patches containing x (0 if none), divided by max M_raw.
+//   4. tau from the logarithms of the positive patch scores (Otsu by default, or median + k * MAD),
+//      tau = exp(that); P is an edge patch when C(P) > tau (a zero score never is).
+//   5. Per-pixel refinement inside the edge patches: R(x) = max_t D_t(x), the strongest temporal
+//      difference at x, and M_raw(x) = max over the edge patches P containing x of
+//      R(x) / sqrt(C(P)) (0 if none), divided by max M_raw.
 //   6. Post-processing (see postprocess_edge_map): S = G_sigma_post * M_raw; Otsu threshold on the
 //      non-zero values of S; closing of the kept support; M = S on it, normalised to [0, 1].
 //
-// Why it is invariant to a global scale of E: every step is linear or positively homogeneous up to
-// the two normalisations, and Otsu / median+MAD thresholds scale with their inputs. M is therefore
-// a property of the event pattern, not of the contrast threshold or window length.
+// Why the patch threshold works on log C: Var(D) grows with the square of the event density, so
+// on a real scene the scores span orders of magnitude (a dense glyph poster against a weak edge on
+// a plain wall), and Otsu on the linear scores separated only the handful of densest patches from
+// everything else. On log C, the split falls between the sparse, spatially random events
+// (weak texture, shot noise) and structured responses, which is the split the paper asks for.
 //
-// Resolution: M_raw is constant on the cells the patch grid cuts the image into (stride-sized
-// away from the borders), so M marks edge *regions* a patch wide, not one-pixel edge curves.
+// Why step 5: the paper keeps "the maximum edge strength at each pixel" of the overlapping
+// patches; with the patch score itself as that strength, M_raw is constant on the cells the patch
+// grid cuts the image into, so M marked edge regions a patch wide (recall 0.2 on the simulator's
+// ground truth, README). Patch coherence still decides where edges are (M_raw is zero outside
+// edge patches); inside them, D_t(x) measured in units of the patch's own standard deviation
+// sqrt(C(P)) says which pixels carry the temporal contrast, so a faint edge in a quiet patch
+// weighs as much as a strong one in a busy patch. Where patches overlap, the largest ratio wins:
+// the quietest edge patch covering the pixel sets its scale.
+//
+// Why it is invariant to a global scale s of E: B, D and R scale by s, C by s^2, so R / sqrt(C) and
+// the log-domain thresholds (shifted by log s^2) are unchanged, as are the normalised maps. M is
+// therefore a property of the event pattern, not of the contrast threshold or window length.
 
 #include "host/edges/image_ops.hpp"
 #include "host/events/event_stream.hpp"
@@ -31,19 +45,24 @@
 
 namespace e2egs::host {
 
+// Both rules act on log C over the patches with C > 0 (step 4).
 enum class PatchThresholdRule {
-  Otsu,       // Otsu's split of the patch scores: edge patches are the upper class
-  MedianMad,  // median + mad_k * 1.4826 * MAD of the scores (robust "k sigma above typical")
+  Otsu,       // Otsu's split of log C: edge patches are the upper class
+  MedianMad,  // median + mad_k * 1.4826 * MAD of log C (robust "k sigma above typical")
 };
 
-// Defaults are this engine's choices (the paper leaves them to its unavailable supplement).
+// Defaults are this engine's choices (the paper leaves them to its unavailable supplement). On the
+// simulator study (README, "Edge maps") F1 moved by at most 0.01 for p = 8..24, rho = 0.5..0.75,
+// sigma = 0.7..1, T = 4..8 and window lengths 5..20 ms; sigma = 1.5 lost 0.02..0.03 (it blurs fine
+// texture away). The window length itself is the caller's (e2egs edges: --t0/--t1 over T windows;
+// bench edge-quality: 10 ms).
 struct EdgeMapParams {
   uint32_t windows = 4;        // T, consecutive event maps per edge map (>= 2)
   uint32_t patch_size = 16;    // p, pixels; must not exceed either image side
   double overlap = 0.5;        // rho in [0, 1): stride = max(1, round(p (1 - rho))) = 8 px
   double sigma = 1.0;          // G_sigma on each E_t, pixels; suppresses single-pixel noise events
-  PatchThresholdRule rule = PatchThresholdRule::Otsu;
-  double mad_k = 3.0;          // k of the MedianMad rule
+  PatchThresholdRule rule = PatchThresholdRule::Otsu;  // tau on log C
+  double mad_k = 3.0;          // k of the MedianMad rule, in MADs of log C
   double sigma_post = 1.0;     // smoothing of M_raw, pixels
   uint32_t closing_radius = 1; // r of the (2r+1)^2 square used for closing
 };
@@ -53,6 +72,11 @@ uint32_t patch_stride(uint32_t patch_size, double overlap);
 // Patch origins along one axis of `extent` pixels: 0, stride, 2 stride, ... while the patch fits,
 // plus extent - p when the last one stops short of the border. Requires 1 <= p <= extent.
 std::vector<uint32_t> patch_origins(uint32_t extent, uint32_t patch_size, uint32_t stride);
+
+// tau of step 4 for these patch scores: exp of the rule applied to log C over the scores > 0.
+// When the logs do not split (fewer than two distinct positive scores) Otsu gives the largest
+// score, so that no patch exceeds it; with no positive score at all, tau = 0.
+double patch_threshold(std::span<const double> scores, const EdgeMapParams& params);
 
 struct EdgePatch {
   uint32_t x = 0;  // top-left pixel; the patch covers [x, x + p) x [y, y + p)
@@ -83,7 +107,7 @@ struct EdgeMapResult {
   uint32_t patch_columns = 0;
   uint32_t patch_rows = 0;
   std::vector<EdgePatch> patches;  // row-major over the patch grid: [row * patch_columns + column]
-  double tau = 0.0;                // patch threshold (the common score when all scores are equal)
+  double tau = 0.0;                // patch threshold (patch_threshold)
   size_t edge_patches = 0;
   ScalarMap raw;                   // M_raw, normalised to max 1 (all zero without edge patches)
   EdgePostprocess post;            // smoothed, threshold, kept, support

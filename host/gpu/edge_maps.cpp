@@ -123,7 +123,7 @@ EdgeMapKernels::EdgeMapKernels(engine::PipelineCache& cache)
       diff_(cache.get({"edges/temporal_diff", 2, sizeof(shared::EdgeDiffPush)})),
       check_(cache.get({"edges/check_maps", 2, sizeof(shared::EdgeCheckPush)})),
       variance_(cache.get({"edges/patch_variance", 3, sizeof(shared::EdgePatchPush)})),
-      raw_(cache.get({"edges/raw_map", 3, sizeof(shared::EdgePatchPush)})),
+      raw_(cache.get({"edges/raw_map", 4, sizeof(shared::EdgePatchPush)})),
       normalise_(cache.get({"edges/normalise", 2, sizeof(shared::EdgeNormalisePush)})),
       keep_(cache.get({"edges/keep", 2, sizeof(shared::EdgeKeepPush)})),
       morph_rows_(cache.get({"edges/morph_rows", 2, sizeof(shared::EdgeMorphPush)})),
@@ -198,9 +198,8 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   r.stride = b.stride;
   r.patch_columns = columns;
   r.patch_rows = rows;
-  // Step 4 on the host with the reference's functions and fallback.
-  r.tau = params.rule == PatchThresholdRule::Otsu ? otsu_threshold(scores).value_or(scores.front())
-                                                  : median_mad_threshold(scores, params.mad_k);
+  // Step 4 on the host with the reference's own function.
+  r.tau = patch_threshold(scores, params);
   for (uint32_t i = 0; i < patches; ++i) {
     const bool edge = scores[i] > r.tau;
     r.patches.push_back({b.x_origins[i % columns], b.y_origins[i / columns], scores[i], edge});
@@ -211,8 +210,8 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   patch_push.tau = threshold_float(r.tau);
   {
     engine::PassScope pass(batch, "edges/raw");
-    batch.dispatch(raw_, {BufferRange(b.scores), BufferRange(b.origins), BufferRange(b.raw)}, patch_push,
-                   groups(pixels));
+    batch.dispatch(raw_, {BufferRange(b.scores), BufferRange(b.origins), BufferRange(b.raw), BufferRange(b.diffs)},
+                   patch_push, groups(pixels));
     batch.barrier();
     reduce_.record(batch, engine::ReduceOp::MaxFloat, BufferRange(b.raw), pixels, BufferRange(b.peak_raw),
                    b.reduce_scratch);

@@ -5,10 +5,11 @@
 // Input: T = params.windows event maps already on the device, [window][pixel] floats (the layout
 // of EventMapBuffers::maps). Three submits, split where a threshold is needed:
 //   1. "edges/blur":   input check, blur of every E_t, D_t; "edges/scores": patch scores (read back)
-//   2. "edges/raw":    M_raw (normalised by engine::Reduce MaxFloat), S = G_post * M_raw (read back)
+//   2. "edges/raw":    M_raw (R / sqrt(C) over the edge patches, normalised by engine::Reduce
+//                      MaxFloat), S = G_post * M_raw (read back)
 //   3. "edges/post":   kept, closing, fill, M normalised (raw, map and masks read back)
 // The two thresholds (tau on the patch scores, Otsu on the non-zero S) are computed on the host
-// from those small readbacks with the reference's own functions (host/edges/image_ops.hpp), so
+// from those small readbacks with the reference's own functions (patch_threshold, otsu_threshold), so
 // the GPU and the reference apply the same rule to the same kind of values.
 
 #include "engine/buffer.hpp"

@@ -8,8 +8,9 @@
 //   check_maps             flags: bit 0 any non-zero input value, bit 1 any non-finite one
 //   patch_variance         one thread per patch: max over t of the population variance of
 //                          D[t] over the p x p patch (two compensated passes)
-//   raw_map                M_raw(x) = max score over the edge patches covering x (score > tau),
-//                          the covering patches found arithmetically from the origin lists
+//   raw_map                M_raw(x) = max over the edge patches P covering x (score > tau) of
+//                          R(x) / sqrt(score(P)), R(x) = max_t D[t](x); the covering patches
+//                          found arithmetically from the origin lists
 //   normalise              v /= peak when peak > 0 (peak from engine::Reduce MaxFloat)
 //   keep                   kept = S > threshold
 //   morph_rows, morph_cols binary dilation (max, outside 0) or erosion (min, outside 1)
@@ -44,6 +45,7 @@
 #define EDGE_RAW_BINDING_SCORES 0
 #define EDGE_RAW_BINDING_ORIGINS 1
 #define EDGE_RAW_BINDING_RAW 2
+#define EDGE_RAW_BINDING_DIFFS 3
 // normalise
 #define EDGE_NORMALISE_BINDING_DATA 0
 #define EDGE_NORMALISE_BINDING_PEAK 1
@@ -86,7 +88,7 @@ struct EdgePatchPush {
   uint rows;             // y origins
   uint regular_columns;  // origins on the stride grid: k * stride, k < regular_columns
   uint regular_rows;
-  uint diffs;            // T - 1 (patch_variance)
+  uint diffs;            // T - 1
   float tau;             // edge patches: score > tau (raw_map)
 };
 

@@ -45,7 +45,9 @@ TEST(EdgeMap, PatchGridCoversTheImage) {
 
 // The map lights up along the swept edge and stays exactly zero in the noise far from it: beyond
 // the blur of E (radius 3), a patch (up to p sqrt 2 across for a tilted edge), the post blur
-// radius (3) and the closing (1).
+// radius (3) and the closing (1). Inside the edge patches the per-pixel refinement keeps the
+// support on the edge: a map constant on patches (the paper's M_raw read literally) would mark
+// the whole band of edge patches, up to a patch width beside the sweep.
 TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
   for (host::PatchThresholdRule rule : {host::PatchThresholdRule::Otsu, host::PatchThresholdRule::MedianMad})
     for (double phi : {0.0, std::numbers::pi / 6, std::numbers::pi / 2}) {
@@ -58,7 +60,7 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
       const std::string what = "phi " + std::to_string(phi) + (rule == host::PatchThresholdRule::Otsu ? " otsu" : " mad");
       EXPECT_GT(r.edge_patches, 0u) << what;
       double sum_on = 0.0, min_on = 1.0;
-      size_t on = 0;
+      size_t on = 0, support = 0, support_near = 0;
       for (uint32_t y = 0; y < edge.height; ++y)
         for (uint32_t x = 0; x < edge.width; ++x) {
           const double m = r.map.at(x, y), dist = edge.distance_from_sweep(x, y);
@@ -68,9 +70,15 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
             ++on;
           }
           if (dist > 3 + 16 * std::sqrt(2.0) + 3 + 1) { EXPECT_EQ(m, 0.0) << what << " at " << x << "," << y; }
+          if (r.post.support.at(x, y)) {
+            ++support;
+            support_near += dist <= 3.0 ? 1 : 0;  // within the blur of E
+          }
         }
       EXPECT_GT(min_on, 0.2) << what;        // every swept pixel is marked
-      EXPECT_GT(sum_on / on, 0.6) << what;   // and strongly on average
+      EXPECT_GT(sum_on / on, 0.4) << what;   // and strongly on average
+      // Measured: every support pixel but one lies within 3 px (patch-constant M_raw: about half).
+      EXPECT_GE(double(support_near), 0.99 * double(support)) << what;
       // Every edge patch reaches the sweep blurred by G_sigma (radius 3); noise alone makes none.
       for (const auto& patch : r.patches) {
         if (!patch.edge) continue;
@@ -83,6 +91,53 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
       EXPECT_EQ(*std::max_element(r.map.values.begin(), r.map.values.end()), 1.0);
       EXPECT_EQ(*std::max_element(r.raw.values.begin(), r.raw.values.end()), 1.0);
     }
+}
+
+// tau splits log C: scores three decades apart in three clusters (quiet patches, faint edges,
+// dense texture) put the faint edges with the texture, where Otsu on the linear scores would have
+// split the dense cluster from everything else (between 0.01 and 1).
+TEST(EdgeMap, PatchThresholdWorksOnLogScores) {
+  std::vector<double> scores(10, 1e-4);
+  scores.insert(scores.end(), 5, 1e-2);
+  scores.insert(scores.end(), 2, 1.0);
+  scores.insert(scores.end(), 4, 0.0);  // patches without a temporal change take no part
+  EdgeMapParams params;
+  EXPECT_NEAR(host::patch_threshold(scores, params), 1e-3, 1e-12);  // geometric midpoint
+  EXPECT_NEAR(host::otsu_threshold(scores).value(), 0.505, 1e-12);
+  params.rule = host::PatchThresholdRule::MedianMad;
+  params.mad_k = 1.0;
+  // log C: median of the 17 positive scores is log 1e-4, MAD = 0 (more than half equal).
+  EXPECT_NEAR(host::patch_threshold(scores, params), 1e-4, 1e-16);
+  params.rule = host::PatchThresholdRule::Otsu;
+  // No split: the largest score, which no patch exceeds; no positive score: 0.
+  EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.5, 0.5}, params), 0.5);
+  EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.0}, params), 0.0);
+}
+
+// A faint edge (a tenth of the contrast, so a hundredth of the variance) beside a strong one in
+// the same maps is found along its whole sweep: the log-domain tau keeps its patches, and the
+// per-pixel ratio to sqrt(C) lifts it to the strong edge's level.
+TEST(EdgeMap, FaintEdgeBesideAStrongOneIsFound) {
+  MovingEdge strong, faint;
+  strong.c0 = 20.0;
+  strong.contrast = 2.0;
+  strong.noise = 0.0;
+  faint.c0 = 90.0;
+  faint.contrast = 0.2;
+  faint.noise = 0.02;
+  auto maps = strong.maps();
+  const auto faint_maps = faint.maps();
+  for (size_t t = 0; t < maps.size(); ++t)
+    for (size_t i = 0; i < maps[t].size(); ++i) maps[t][i] += faint_maps[t][i];
+  const auto r = host::compute_edge_map({strong.width, strong.height}, maps);
+  double min_faint = 1.0, min_strong = 1.0;
+  for (uint32_t y = 0; y < strong.height; ++y)
+    for (uint32_t x = 0; x < strong.width; ++x) {
+      if (faint.distance_from_sweep(x, y) == 0.0) min_faint = std::min(min_faint, r.map.at(x, y));
+      if (strong.distance_from_sweep(x, y) == 0.0) min_strong = std::min(min_strong, r.map.at(x, y));
+    }
+  EXPECT_GT(min_strong, 0.2);
+  EXPECT_GT(min_faint, 0.2);
 }
 
 // Scaling every event map by the same factor (another contrast threshold) leaves M unchanged up
