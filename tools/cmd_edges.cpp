@@ -3,6 +3,9 @@
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
+#include "host/edges/edge_drawing.hpp"
+#include "host/edges/edge_gaussians_2d.hpp"
+#include "host/edges/edge_init.hpp"
 #include "host/edges/edge_map.hpp"
 #include "host/events/dataset.hpp"
 #include "host/gpu/edge_maps.hpp"
@@ -16,9 +19,11 @@
 #include "tools/event_input.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <memory>
+#include <numbers>
 
 namespace e2egs::tools {
 namespace {
@@ -31,6 +36,8 @@ struct EdgesOptions {
   uint32_t width = 0, height = 0;
   EdgeMapOptions edge;
   bool cpu = false;
+  bool init_images = false;
+  host::EdgeInitParams init;
   DeviceOptions device;
 };
 
@@ -45,14 +52,47 @@ void write_scalar(const std::filesystem::path& path, uint32_t width, uint32_t he
   host::write_image(path, width, height, 1, pixels);
 }
 
-std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix) {
-  return out.parent_path() / (out.stem().string() + suffix + out.extension().string());
+std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix,
+                             const std::string& extension = "") {
+  return out.parent_path() / (out.stem().string() + suffix + (extension.empty() ? out.extension().string() : extension));
+}
+
+const char* const kInitPictures[] = {"_points", "_quadtree", "_gaussians"};
+
+// The edge-guided initialisation's 2D stages on M, drawn over the summed event map (PNG whatever
+// OUT's extension: these are pictures, not data).
+void write_init_images(const EdgesOptions& o, host::SensorSize sensor, const WindowMaps& maps, const host::ScalarMap& m) {
+  const host::EdgeInitParams& p = o.init;
+  const std::vector<host::EdgePoint> points =
+      host::estimate_edge_normals(host::edge_pixels(m, p.edge_threshold), p.neighbours);
+  const host::QuadtreeParams quadtree{p.tile_size, p.angle_threshold_deg * std::numbers::pi / 180.0, p.max_depth};
+  const std::vector<host::EdgeGaussian2D> gaussians = host::fit_edge_gaussians(points, sensor.width, sensor.height, quadtree);
+  std::vector<float> sum(size_t{sensor.width} * sensor.height, 0.0f);
+  for (const auto& e : maps.maps)
+    for (size_t i = 0; i < sum.size(); ++i) sum[i] += e[i];
+  const uint32_t scale = host::inspection_scale(sensor);
+  const host::Canvas background = host::event_map_canvas(sensor, sum, scale);
+  host::Canvas pictures[3] = {background, background, background};
+  host::draw_edge_points(pictures[0], points);
+  host::draw_quadtree(pictures[1], points, gaussians, p.tile_size);
+  host::draw_edge_gaussians(pictures[2], gaussians);
+  for (int i = 0; i < 3; ++i)
+    host::write_image(beside(o.out, kInitPictures[i], ".png"), pictures[i].width, pictures[i].height, 3, pictures[i].rgb);
+  std::vector<size_t> per_level(p.max_depth + 1, 0);
+  for (const auto& g : gaussians) ++per_level[std::min<size_t>(g.level, p.max_depth)];
+  fmt::print("edge-guided init: {} edge points (M > {}), {} 2D edge Gaussians (per quadtree level: {}); wrote {}, {}, "
+             "{} ({}x{}, {}x the sensor)\n",
+             points.size(), p.edge_threshold, gaussians.size(), fmt::join(per_level, " "),
+             beside(o.out, kInitPictures[0], ".png").string(), beside(o.out, kInitPictures[1], ".png").string(),
+             beside(o.out, kInitPictures[2], ".png").string(), pictures[0].width, pictures[0].height, scale);
 }
 
 void run_edges(EdgesOptions o) {
   using host::InputError;
   const host::EdgeMapParams params = o.edge.resolved();
   for (const auto& path : {o.out, beside(o.out, "_raw"), beside(o.out, "_scores")}) host::check_writable(path);
+  if (o.init_images)
+    for (const char* suffix : kInitPictures) host::check_writable(beside(o.out, suffix, ".png"));
 
   const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
   const host::EventStream& events = input.events;
@@ -90,6 +130,7 @@ void run_edges(EdgesOptions o) {
              "{}, {}\n",
              maps.events, params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
              o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
+  if (o.init_images) write_init_images(o, *sensor, maps, result.map);
 }
 
 }  // namespace
@@ -112,6 +153,15 @@ void register_edges(CLI::App& app) {
   command->add_option("--height", o->height, "Sensor height");
   add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
+  command->add_flag("--init-images", o->init_images,
+                    "Also write OUT_points.png (edge points, normals), OUT_quadtree.png (tiles) and OUT_gaussians.png "
+                    "(2D edge Gaussians, 2-sigma ellipses) of the edge-guided initialisation over the event map");
+  auto* init = command->add_option_group("edge-guided initialisation (with --init-images; host/edges/edge_init.hpp)");
+  init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")->capture_default_str();
+  init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")->capture_default_str()->check(CLI::Range(1, 1000));
+  init->add_option("--tile-size", o->init.tile_size, "s, quadtree top tiles, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
+  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")->capture_default_str()->check(CLI::PositiveNumber);
+  init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")->capture_default_str()->check(CLI::Range(0, 16));
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });
 }

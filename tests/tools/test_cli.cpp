@@ -245,3 +245,49 @@ TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
 
 }  // namespace
 }  // namespace e2egs::testing
+
+namespace e2egs::testing {
+namespace {
+
+// Pixels of an 8-bit picture within one quantisation step of an RGB colour.
+size_t pixels_of(const host::Image& image, std::array<float, 3> colour) {
+  size_t n = 0;
+  for (size_t i = 0; i + 2 < image.pixels.size(); i += 3) {
+    bool same = true;
+    for (int c = 0; c < 3; ++c) same = same && std::fabs(image.pixels[i + c] - colour[c]) <= 1.0f / 255;
+    n += same;
+  }
+  return n;
+}
+
+// --init-images: the three pictures of the edge-guided initialisation, enlarged to 640 px, each
+// holding its own overlay (normals in yellow, tiles and ellipses in the level colours).
+TEST(CliEdges, InitImagesShowPointsTilesAndGaussians) {
+  TempDir dir;
+  const auto data = std::string(E2EGS_SOURCE_DIR) + "/assets/samples/moving_gratings";
+  const CliRun r = run("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --init-images --out " +
+                       (dir / "m.exr").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "2D edge Gaussians")) << r.output;
+  const host::Image points = host::read_image(dir / "m_points.png");
+  const host::Image tiles = host::read_image(dir / "m_quadtree.png");
+  const host::Image gaussians = host::read_image(dir / "m_gaussians.png");
+  for (const host::Image* image : {&points, &tiles, &gaussians}) {
+    EXPECT_EQ(image->size.width, 640u);  // 160 px sensor, 4x
+    EXPECT_EQ(image->size.channels, 3u);
+  }
+  EXPECT_GT(pixels_of(points, {1.0f, 0.9f, 0.1f}), 100u);  // normals
+  size_t tile_rims = 0, ellipses = 0;
+  for (const std::array<float, 3> level : {std::array{1.0f, 0.9f, 0.1f}, std::array{0.1f, 0.9f, 1.0f},
+                                           std::array{1.0f, 0.2f, 1.0f}, std::array{1.0f, 0.55f, 0.1f}}) {
+    tile_rims += pixels_of(tiles, level);
+    ellipses += pixels_of(gaussians, level);
+  }
+  EXPECT_GT(tile_rims, 100u);
+  EXPECT_GT(ellipses, 100u);
+  EXPECT_EQ(pixels_of(tiles, {1.0f, 1.0f, 1.0f}), 0u);  // centres are drawn in the ellipse picture only
+  EXPECT_GT(pixels_of(gaussians, {1.0f, 1.0f, 1.0f}), 9u);
+}
+
+}  // namespace
+}  // namespace e2egs::testing
