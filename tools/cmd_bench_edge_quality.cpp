@@ -1,5 +1,7 @@
-// e2egs bench edge-quality: precision, recall and F1 of the temporal-coherence edge map against
-// two baselines, on simulated data with ground truth, at three sensor-noise levels.
+// e2egs bench edge-quality: precision, recall and F1 of the temporal-coherence edge map (the CPU
+// reference; the GPU kernels are tested to make the same decisions) against two baselines, each
+// thresholded by Otsu on its values and on their logs, on simulated data with ground truth, at
+// three sensor-noise levels (and an optional stress level).
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
@@ -173,7 +175,9 @@ void register_bench_edge_quality(CLI::App& bench) {
   command->footer(
       "Noise levels: clean (no noise, no threshold spread); moderate (1 Hz shot noise per pixel, spread 0.03,\n"
       "leak 0.1 Hz); noisy (5 Hz, spread 0.05, leak 0.1 Hz). Ground truth: depth discontinuities and strong\n"
-      "log-intensity gradients of the ground-truth frame at the middle of the windows (host/edges/edge_quality.hpp).");
+      "log-intensity gradients of the ground-truth frame at the middle of the windows (host/edges/edge_quality.hpp).\n"
+      "Baselines (host/edges/edge_baselines.hpp): event count and G_sigma * sum |E_t|, each by Otsu on its non-zero\n"
+      "values and on their logarithms. Every method sees the same windows and the same tolerance.");
   command->add_option("--scene", o->scene, "Scene file")->required()->check(CLI::ExistingFile);
   command->add_option("--duration", o->duration, "Seconds simulated per noise level")->capture_default_str();
   command->add_option("--window-length", o->window_length, "Seconds per event map")->capture_default_str();

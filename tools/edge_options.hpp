@@ -28,7 +28,7 @@ inline void add_edge_map_options(CLI::App& command, EdgeMapOptions& o) {
   command.add_option("--patch-size", p.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
   command.add_option("--overlap", p.overlap, "rho, in [0, 1)")->capture_default_str()->check(CLI::Range(0.0, 0.999));
   command.add_option("--sigma", p.sigma, "G_sigma on each event map, pixels")->capture_default_str();
-  command.add_option("--rule", o.rule, "Patch threshold: otsu or mad")
+  command.add_option("--rule", o.rule, "Patch threshold tau on log C: otsu or mad (median + k MAD)")
       ->check(CLI::IsMember({"otsu", "mad"}))
       ->capture_default_str();
   command.add_option("--mad-k", p.mad_k, "k of the mad rule")->capture_default_str();

@@ -53,7 +53,7 @@ enum class PatchThresholdRule {
 
 // Defaults are this engine's choices (the paper leaves them to its unavailable supplement). On the
 // simulator study (README, "Edge maps") F1 moved by at most 0.01 for p = 8..24, rho = 0.5..0.75,
-// sigma = 0.7..1, T = 4..8 and window lengths 5..20 ms; sigma = 1.5 lost 0.02..0.03 (it blurs fine
+// sigma = 0.7..1, T = 4..8 and window lengths 5..20 ms; sigma = 1.5 lost 0.01..0.03 (it blurs fine
 // texture away). The window length itself is the caller's (e2egs edges: --t0/--t1 over T windows;
 // bench edge-quality: 10 ms).
 struct EdgeMapParams {

@@ -176,6 +176,27 @@ TEST_F(EdgeMapGpu, OtherBlurAndClosingSettingsMatchReference) {
   EXPECT_GT(ref.edge_patches, 0u);
 }
 
+// Two edges a decade apart in contrast (two decades in patch score): the log-domain tau and the
+// per-pixel ratio to sqrt(C) over a wide dynamic range, in float on the GPU.
+TEST_F(EdgeMapGpu, FaintBesideStrongEdgeMatchesReference) {
+  MovingEdge strong, faint;
+  strong.width = faint.width = 150;
+  strong.height = faint.height = 90;
+  strong.c0 = 25.0;
+  strong.contrast = 2.0;
+  strong.noise = 0.0;
+  faint.c0 = 100.0;
+  faint.phi = 0.4;
+  faint.contrast = 0.2;
+  faint.noise = 0.03;
+  auto maps = strong.maps();
+  const auto faint_maps = faint.maps();
+  for (size_t t = 0; t < maps.size(); ++t)
+    for (size_t i = 0; i < maps[t].size(); ++i) maps[t][i] += faint_maps[t][i];
+  const host::EdgeMapResult ref = compare({strong.width, strong.height}, maps, {});
+  EXPECT_GT(ref.edge_patches, 0u);
+}
+
 TEST_F(EdgeMapGpu, AllEqualMapsGiveZeroMap) {
   std::vector<std::vector<float>> maps(4, sparse_maps(61, 47, 1, 0.1, 9)[0]);
   const host::EdgeMapResult ref = compare({61, 47}, maps, {});
