@@ -3,6 +3,9 @@
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
+#include "host/edges/edge_drawing.hpp"
+#include "host/edges/edge_gaussians_2d.hpp"
+#include "host/edges/edge_init.hpp"
 #include "host/edges/edge_map.hpp"
 #include "host/events/dataset.hpp"
 #include "host/gpu/edge_maps.hpp"
@@ -11,13 +14,16 @@
 #include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
 #include "tools/commands.hpp"
+#include "tools/edge_options.hpp"
 #include "tools/edge_windows.hpp"
 #include "tools/event_input.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <memory>
+#include <numbers>
 
 namespace e2egs::tools {
 namespace {
@@ -28,9 +34,10 @@ struct EdgesOptions {
   double t0 = 0, t1 = 0;
   float contrast = 0.2f;
   uint32_t width = 0, height = 0;
-  host::EdgeMapParams params;
-  std::string rule = "otsu";
+  EdgeMapOptions edge;
   bool cpu = false;
+  bool init_images = false;
+  host::EdgeInitParams init;
   DeviceOptions device;
 };
 
@@ -45,14 +52,47 @@ void write_scalar(const std::filesystem::path& path, uint32_t width, uint32_t he
   host::write_image(path, width, height, 1, pixels);
 }
 
-std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix) {
-  return out.parent_path() / (out.stem().string() + suffix + out.extension().string());
+std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix,
+                             const std::string& extension = "") {
+  return out.parent_path() / (out.stem().string() + suffix + (extension.empty() ? out.extension().string() : extension));
+}
+
+const char* const kInitPictures[] = {"_points", "_quadtree", "_gaussians"};
+
+// The edge-guided initialisation's 2D stages on M, drawn over the summed event map (PNG whatever
+// OUT's extension: these are pictures, not data).
+void write_init_images(const EdgesOptions& o, host::SensorSize sensor, const WindowMaps& maps, const host::ScalarMap& m) {
+  const host::EdgeInitParams& p = o.init;
+  const std::vector<host::EdgePoint> points =
+      host::estimate_edge_normals(host::edge_pixels(m, p.edge_threshold), p.neighbours);
+  const host::QuadtreeParams quadtree{p.tile_size, p.angle_threshold_deg * std::numbers::pi / 180.0, p.max_depth};
+  const std::vector<host::EdgeGaussian2D> gaussians = host::fit_edge_gaussians(points, sensor.width, sensor.height, quadtree);
+  std::vector<float> sum(size_t{sensor.width} * sensor.height, 0.0f);
+  for (const auto& e : maps.maps)
+    for (size_t i = 0; i < sum.size(); ++i) sum[i] += e[i];
+  const uint32_t scale = host::inspection_scale(sensor);
+  const host::Canvas background = host::event_map_canvas(sensor, sum, scale);
+  host::Canvas pictures[3] = {background, background, background};
+  host::draw_edge_points(pictures[0], points);
+  host::draw_quadtree(pictures[1], points, gaussians, p.tile_size);
+  host::draw_edge_gaussians(pictures[2], gaussians);
+  for (int i = 0; i < 3; ++i)
+    host::write_image(beside(o.out, kInitPictures[i], ".png"), pictures[i].width, pictures[i].height, 3, pictures[i].rgb);
+  std::vector<size_t> per_level(p.max_depth + 1, 0);
+  for (const auto& g : gaussians) ++per_level[std::min<size_t>(g.level, p.max_depth)];
+  fmt::print("edge-guided init: {} edge points (M > {}), {} 2D edge Gaussians (per quadtree level: {}); wrote {}, {}, "
+             "{} ({}x{}, {}x the sensor)\n",
+             points.size(), p.edge_threshold, gaussians.size(), fmt::join(per_level, " "),
+             beside(o.out, kInitPictures[0], ".png").string(), beside(o.out, kInitPictures[1], ".png").string(),
+             beside(o.out, kInitPictures[2], ".png").string(), pictures[0].width, pictures[0].height, scale);
 }
 
 void run_edges(EdgesOptions o) {
   using host::InputError;
-  o.params.rule = o.rule == "mad" ? host::PatchThresholdRule::MedianMad : host::PatchThresholdRule::Otsu;
+  const host::EdgeMapParams params = o.edge.resolved();
   for (const auto& path : {o.out, beside(o.out, "_raw"), beside(o.out, "_scores")}) host::check_writable(path);
+  if (o.init_images)
+    for (const char* suffix : kInitPictures) host::check_writable(beside(o.out, suffix, ".png"));
 
   const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
   const host::EventStream& events = input.events;
@@ -61,17 +101,17 @@ void run_edges(EdgesOptions o) {
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
   const host::DeviceEvents device_events(context, events);
-  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, o.params.windows,
+  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, params.windows,
                                              {o.contrast, o.contrast});
   host::EdgeMapResult result;
   if (o.cpu) {
-    result = host::compute_edge_map(*sensor, maps.maps, o.params);
+    result = host::compute_edge_map(*sensor, maps.maps, params);
   } else {
     std::vector<float> flat;
     for (const auto& m : maps.maps) flat.insert(flat.end(), m.begin(), m.end());
     engine::Buffer device_maps = engine::device_buffer<float>(context, flat.size(), "edge input maps");
     engine::upload(context, device_maps, flat);
-    host::EdgeMapBuffers buffers(context, *sensor, o.params);
+    host::EdgeMapBuffers buffers(context, *sensor, params);
     engine::Profiler profiler;
     result = host::EdgeMapKernels(cache).compute(device_maps, buffers, o.device.profile ? &profiler : nullptr);
     if (o.device.profile) fmt::print("{}", profiler.report());
@@ -88,8 +128,9 @@ void run_edges(EdgesOptions o) {
   write_scalar(beside(o.out, "_scores"), sensor->width, sensor->height, scores.values);
   fmt::print("edge map of {} events in {} windows over [{}, {}) s: {} of {} patches above tau = {:.4g}; wrote {}, "
              "{}, {}\n",
-             maps.events, o.params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
+             maps.events, params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
              o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
+  if (o.init_images) write_init_images(o, *sensor, maps, result.map);
 }
 
 }  // namespace
@@ -110,15 +151,17 @@ void register_edges(CLI::App& app) {
   command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
   command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)");
   command->add_option("--height", o->height, "Sensor height");
-  command->add_option("--windows", o->params.windows, "T, event maps")->capture_default_str()->check(CLI::Range(2, 64));
-  command->add_option("--patch-size", o->params.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
-  command->add_option("--overlap", o->params.overlap, "rho, in [0, 1)")->capture_default_str()->check(CLI::Range(0.0, 0.999));
-  command->add_option("--sigma", o->params.sigma, "G_sigma on each event map, pixels")->capture_default_str();
-  command->add_option("--rule", o->rule, "Patch threshold: otsu or mad")->check(CLI::IsMember({"otsu", "mad"}))->capture_default_str();
-  command->add_option("--mad-k", o->params.mad_k, "k of the mad rule")->capture_default_str();
-  command->add_option("--sigma-post", o->params.sigma_post, "Smoothing of M_raw, pixels")->capture_default_str();
-  command->add_option("--closing-radius", o->params.closing_radius, "Morphological closing radius")->capture_default_str();
+  add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
+  command->add_flag("--init-images", o->init_images,
+                    "Also write OUT_points.png (edge points, normals), OUT_quadtree.png (tiles) and OUT_gaussians.png "
+                    "(2D edge Gaussians, 2-sigma ellipses) of the edge-guided initialisation over the event map");
+  auto* init = command->add_option_group("edge-guided initialisation (with --init-images; host/edges/edge_init.hpp)");
+  init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")->capture_default_str();
+  init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")->capture_default_str()->check(CLI::Range(1, 1000));
+  init->add_option("--tile-size", o->init.tile_size, "s, quadtree top tiles, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
+  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")->capture_default_str()->check(CLI::PositiveNumber);
+  init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")->capture_default_str()->check(CLI::Range(0, 16));
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });
 }
