@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # Every .cpp below tests/ (suites mirror engine/, host/ and tools/).
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(FILTER test_sources EXCLUDE REGEX "/tests/bench/")
 add_executable(e2egs_tests ${test_sources})
 target_include_directories(e2egs_tests PRIVATE "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs>"
@@ -19,3 +20,8 @@ set(test_environment
 gtest_discover_tests(e2egs_tests
   DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 600)
+
+# The CPU oracle timed on the workload of `e2egs bench splat` (the GPU/CPU ratio of the benchmark).
+add_executable(e2egs_reference_bench bench/reference_bench.cpp reference/splat_reference.cpp reference/loss_reference.cpp)
+target_include_directories(e2egs_reference_bench PRIVATE "${PROJECT_SOURCE_DIR}")
+target_link_libraries(e2egs_reference_bench PRIVATE e2egs_host e2egs_warnings)

@@ -117,9 +117,8 @@ int run(const RunOptions& o) {
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
-  std::vector<double> reference_times;
-  if (data.groundtruth) reference_times = data.groundtruth->times();
-  host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, reference_times);
+  host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, data.groundtruth);
+  reconstruction.set_dump_folder(o.out / "dumps");
   note(fmt::format("e2egs run: {} events, {}x{}, {} chunks, device {}", data.events.size(), data.camera.width,
                    data.camera.height, reconstruction.boundaries().size() - 1, context.info().name));
   install_interrupt_handler();

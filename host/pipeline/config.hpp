@@ -51,6 +51,8 @@ struct InitConfig {
   double r_edge = 0.3;
   double depth_min = 0.5, depth_max = 6.0;  // inverse-depth sampling range, scene units
   double random_extent = 3.0;               // random init: half-size of the cube [-e, e]^3
+  double f_dc_spread = 0.0;  // edge Gaussians: f_dc uniform in edge_init.f_dc +- this (0: all the same grey)
+  bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
   bool operator==(const InitConfig&) const = default;
 };
 

@@ -71,6 +71,9 @@ void visit_config(C& c, V& v) {
   v.real("depth_max", c.init.depth_max, {0, 1e6, true}, "d_max of inverse-depth sampling, > depth_min");
   v.real("random_extent", c.init.random_extent, {0, 1e6, true},
          "mode \"random\": Gaussians uniform in the cube [-e, e]^3 (IncEventGS: 3)");
+  v.real("f_dc_spread", c.init.f_dc_spread, {0, 10}, "edge Gaussians' initial f_dc uniform in edge_init.f_dc +- this (edge contrast to start from)");
+  v.boolean("groundtruth_poses", c.init.groundtruth_poses,
+            "diagnostic oracle: the initial knots from the ground truth, relative to the first (not pose-free)");
 
   v.section("edges", "the temporal-coherence edge map (paper Sec. 3.2; host/edges/edge_map.hpp)");
   v.real("duration", c.edges.duration, {0, 3600},

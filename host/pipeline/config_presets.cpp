@@ -10,7 +10,7 @@ namespace e2egs::host::pipeline::detail {
 const std::vector<std::pair<std::string, std::string>>& preset_texts() {
   static const std::vector<std::pair<std::string, std::string>> presets = {
       {"tiny", R"(# CI scale: the 160x120 simulated rooms (assets/scenes/tiny_room.toml, C = 0.25, ground truth at
-# 200 Hz, 0.6 M events/s), a few hundred iterations per stage and a few thousand Gaussians.
+# 200 Hz, 0.6 M events/s, 0.9 m/s), sized to finish in under ten minutes on 2-core lavapipe.
 [chunk]
 duration = 0.05
 
@@ -22,12 +22,15 @@ mode = "count"
 # About 0.2-1 events per pixel, the density of Replica's 80k-400k at 768x480.
 events_min = 4000
 events_max = 20000
-per_iteration = 3
+per_iteration = 2
 
 [init]
 chunks = 3
 iterations = 300
-gaussians = 3000
+gaussians = 2000
+# Edge Gaussians start with random contrast, the rest a uniform grey on a grey background, so
+# that only edges make events before anything is learnt.
+f_dc_spread = 1.0
 
 [edge_init]
 tile = 16
@@ -36,22 +39,30 @@ tile = 16
 border = 8
 
 [tracking]
-iterations = 60
+iterations = 25
+# The camera moves ~4 cm per chunk: IncEventGS's 1e-4 per step could not follow.
+lr_pose = 1e-3
 
 [mapping]
-window_chunks = 8
-every = 2
-iterations = 200
-global_every = 10
-global_iterations = 300
-final_iterations = 400
-new_gaussians = 200
+window_chunks = 6
+every = 3
+iterations = 40
+global_every = 1000
+global_iterations = 0
+final_iterations = 100
+new_gaussians = 100
+
+[lr]
+pose = 1e-3
 
 [densify]
 every = 50
 until = 150
 opacity_reset_every = 0
-max_gaussians = 5000
+max_gaussians = 2500
+
+[render]
+background = 0.5
 )"},
       {"replica", R"(# Replica in the IncEventGS layout: 768x480, pinhole, C = 0.1, chunks between the pose
 # timestamps, event-count windows of 80k-400k, the IncEventGS iteration counts (the defaults).

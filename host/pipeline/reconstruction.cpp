@@ -2,6 +2,7 @@
 
 #include "host/edges/edge_init.hpp"
 #include "host/gpu/gaussian_densifier.hpp"
+#include "host/io/image_io.hpp"
 #include "host/pipeline/chunking.hpp"
 #include "host/pipeline/event_data.hpp"
 #include "host/pipeline/scene_init.hpp"
@@ -40,13 +41,15 @@ uint32_t capacity_for(const Config& c) {
 
 struct Reconstruction::State {
   State(const engine::Context& context_, engine::PipelineCache& cache, const Config& config_,
-        const EventStream& events_, const PinholeCamera& camera_, std::vector<double> reference_times)
+        const EventStream& events_, const PinholeCamera& camera_, const std::optional<Trajectory>& groundtruth_)
       : context(context_),
         config(config_),
         events(events_),
         camera(camera_),
         boundaries(chunk_boundaries(events_.t.front(), std::nextafter(events_.t.back(), INFINITY),
-                                    config_.chunk.duration, reference_times)),
+                                    config_.chunk.duration,
+                                    groundtruth_ ? groundtruth_->times() : std::vector<double>{})),
+        groundtruth(groundtruth_),
         trainer(context_, cache, camera_, capacity_for(config_), GradientAccumulation::EntrySlots,
                 config_.window.per_iteration),
         windows(context_, cache, events_, config_.window.per_iteration,
@@ -74,12 +77,15 @@ struct Reconstruction::State {
   void run_stage(const StageSpec& spec);
   void snapshot();
   void restore();
+  void dump(const SampledWindow& window, size_t chunk, const std::vector<float>& edge_map);
+  std::filesystem::path dump_folder;
 
   const engine::Context& context;
   Config config;
   const EventStream& events;
   PinholeCamera camera;
   std::vector<double> boundaries;
+  std::optional<Trajectory> groundtruth;
   SplatTrainer trainer;
   WindowMaps windows;
   ChunkEdgeMaps edges;
@@ -97,6 +103,7 @@ struct Reconstruction::State {
   std::vector<StageStatistics> stages;
   std::vector<LossSample> losses;
   uint32_t iterations_done = 0, iterations_planned = 0;
+  uint32_t last_window_index = 0;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -129,9 +136,45 @@ void Reconstruction::State::restore() {
   trainer.model().upload(good_gaussians);
 }
 
+// Inspection images of one window: the render at its end, measured E, synthesised E_hat, the edge
+// map, and the edge-weighted squared error (1 + beta M)(E_hat - E)^2.
+void Reconstruction::State::dump(const SampledWindow& window, size_t chunk, const std::vector<float>& edge_map) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dump_folder);
+  const std::string stem = (dump_folder / fmt::format("iter_{:06d}_chunk_{:04d}", iterations_done, chunk)).string();
+  const uint32_t W = camera.width, H = camera.height;
+  const std::vector<float> events_hat = trainer.last_events_hat();
+  const SplatImages view = trainer.render(trajectory.pose_at(window.t1), float(config.render.background));
+  const uint32_t last = last_window_index;
+  const std::vector<float> e = windows.download_map(last);
+  std::vector<float> error(e.size());
+  const double beta = edge_weighted() ? config.loss.beta : 0.0;
+  for (size_t k = 0; k < e.size(); ++k) {
+    const double d = events_hat[k] - e[k];
+    error[k] = float((1.0 + beta * (edge_map.empty() ? 0.0 : edge_map[k])) * d * d);
+  }
+  write_image(stem + "_render.png", W, H, 1, view.intensity);
+  write_signed_map(stem + "_events.png", W, H, e);
+  write_signed_map(stem + "_synthesised.png", W, H, events_hat);
+  if (!edge_map.empty()) write_image(stem + "_edges.png", W, H, 1, edge_map);
+  float peak = 0.0f;
+  for (float v : error) peak = std::max(peak, v);
+  for (float& v : error) v = peak > 0 ? v / peak : 0.0f;
+  write_image(stem + "_error.png", W, H, 1, error);
+}
+
 void Reconstruction::State::initialise(const std::function<void(const std::string&)>& warn_) {
   const size_t init_chunks = std::max<size_t>(1, std::min<size_t>(config.init.chunks, chunks()));
-  for (size_t k = 0; k <= init_chunks; ++k) trajectory.add_knot(boundaries[k], Eigen::Isometry3d::Identity());
+  const bool oracle = config.init.groundtruth_poses && groundtruth && !groundtruth->empty();
+  if (config.init.groundtruth_poses && !oracle) warn_("init.groundtruth_poses: no ground truth; the knots start at identity");
+  for (size_t k = 0; k <= init_chunks; ++k) {
+    Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
+    if (oracle) {  // relative to the first knot, so that knot 0 stays the identity
+      const Eigen::Isometry3d T_wc0 = groundtruth->pose_at(boundaries[0], OutOfRange::Clamp);
+      T_cw = (T_wc0.inverse(Eigen::Isometry) * groundtruth->pose_at(boundaries[k], OutOfRange::Clamp)).inverse(Eigen::Isometry);
+    }
+    trajectory.add_knot(boundaries[k], T_cw);
+  }
 
   std::vector<shared::GaussianParams> gaussians;
   if (config.init.mode == InitMode::Edge) {
@@ -142,6 +185,13 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
                                                edge_init_params(config));
     if (init.no_edges) warn_("the edge map has no edge point: every initial Gaussian is random");
     gaussians = to_params(init);
+    // Brightness differences belong on edges: only the edge Gaussians get the f_dc spread, so the
+    // smooth regions start uniform (and, at the background's grey, produce no events).
+    if (config.init.f_dc_spread > 0) {
+      std::uniform_real_distribution<float> spread(-float(config.init.f_dc_spread), float(config.init.f_dc_spread));
+      for (size_t i = 0; i < gaussians.size(); ++i)
+        if (init.source[i] >= 0) gaussians[i].f_dc += spread(rng);
+    }
   } else {
     gaussians = random_cube(config.init.gaussians, config.init.random_extent, config.edge_init.opacity, config.run.seed);
   }
@@ -281,6 +331,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     }
     const auto batch = windows.accumulate(sampled, edge_ranges);
     const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
+    last_window_index = static_cast<uint32_t>(sampled.size() - 1);
     if (!report.finite) {
       restore();
       throw DivergenceError(fmt::format("{} stage, chunk {}, iteration {}: the loss or a gradient is not finite; "
@@ -289,6 +340,17 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     }
     loss = report.loss;
     ++iterations_done;
+    if (config.run.dump_every > 0 && !dump_folder.empty() && iterations_done % config.run.dump_every == 0) {
+      const SampledWindow& w = sampled.back();
+      const size_t chunk = static_cast<size_t>(std::upper_bound(boundaries.begin(), boundaries.end(), w.t0) -
+                                               boundaries.begin()) - 1;
+      std::vector<float> edge_map;
+      if (settings.loss.beta > 0) {
+        const auto& entry = edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]);
+        edge_map.assign(entry.map.values.begin(), entry.map.values.end());
+      }
+      dump(w, chunk, edge_map);
+    }
     losses.push_back({spec.name, iterations_done, loss});
     if (spec.gaussians) {
       const uint32_t done = it + 1;
@@ -322,12 +384,12 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
 
 Reconstruction::Reconstruction(const engine::Context& context, engine::PipelineCache& cache, const Config& config,
                                const EventStream& events, const PinholeCamera& camera,
-                               std::vector<double> reference_times) {
+                               const std::optional<Trajectory>& groundtruth) {
   if (events.size() < 2) throw std::invalid_argument("the event stream holds fewer than two events");
   if (events.sensor.width != camera.width || events.sensor.height != camera.height)
     throw std::invalid_argument(fmt::format("sensor {}x{} and camera {}x{} differ", events.sensor.width,
                                             events.sensor.height, camera.width, camera.height));
-  state_ = std::make_unique<State>(context, cache, config, events, camera, std::move(reference_times));
+  state_ = std::make_unique<State>(context, cache, config, events, camera, groundtruth);
 }
 
 Reconstruction::~Reconstruction() = default;
@@ -366,6 +428,8 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   s.current_chunk = n - 1;
   s.run_stage({"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false});
 }
+
+void Reconstruction::set_dump_folder(const std::filesystem::path& folder) { state_->dump_folder = folder; }
 
 const KnotTrajectory& Reconstruction::trajectory() const { return state_->trajectory; }
 std::vector<shared::GaussianParams> Reconstruction::gaussians() const { return state_->trainer.model().download(); }

@@ -16,10 +16,12 @@
 #include "engine/pipeline.hpp"
 #include "host/events/event_stream.hpp"
 #include "host/geometry/knot_trajectory.hpp"
+#include "host/geometry/trajectory.hpp"
 #include "host/gpu/splat_renderer.hpp"
 #include "host/pipeline/config.hpp"
 
 #include <atomic>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -65,10 +67,11 @@ class Interrupted : public std::runtime_error {
 
 class Reconstruction {
  public:
-  // `events` must outlive the reconstruction; `reference_times` (ground-truth pose times, may be
-  // empty) place the chunks when chunk.duration is 0.
+  // `events` must outlive the reconstruction; the ground truth (camera-to-world, may be absent)
+  // places the chunks when chunk.duration is 0, and gives the initial knots only when the
+  // diagnostic init.groundtruth_poses asks for them.
   Reconstruction(const engine::Context& context, engine::PipelineCache& cache, const Config& config,
-                 const EventStream& events, const PinholeCamera& camera, std::vector<double> reference_times);
+                 const EventStream& events, const PinholeCamera& camera, const std::optional<Trajectory>& groundtruth);
   ~Reconstruction();
 
   // Runs every stage. `interrupted` is polled every iteration (when it returns true Interrupted
@@ -76,6 +79,9 @@ class Reconstruction {
   // problems (empty chunks, chunks without edges).
   void run(const std::function<bool()>& interrupted, const std::function<void(const Progress&)>& progress,
            const std::function<void(const std::string&)>& warn);
+  // With run.dump_every > 0: every that many iterations, images of the iteration's last window
+  // go to this folder (created on first use): iter_NNNNNN_{render,events,synthesised,edges,error}.png.
+  void set_dump_folder(const std::filesystem::path& folder);
 
   // The current (or, after a DivergenceError, the last good) state.
   const KnotTrajectory& trajectory() const;

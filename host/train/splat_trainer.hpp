@@ -72,6 +72,9 @@ class SplatTrainer {
   TrainingStepReport step(std::span<const TrainingWindow> windows, KnotTrajectory& trajectory, PoseAdam& pose_adam,
                           const TrainingStepSettings& settings, engine::Profiler* profiler = nullptr);
 
+  // E_hat of the last window of the last step (for inspection dumps).
+  std::vector<float> last_events_hat() const { return loss_.download_events_hat(); }
+
   // Renders the current scene from T_cw (for dumps, novel views and evaluation).
   SplatImages render(const Eigen::Isometry3d& T_cw, float background);
 

@@ -247,10 +247,10 @@ size_t pixels_of(const host::Image& image, std::array<float, 3> colour) {
 TEST(CliEdges, InitImagesShowPointsTilesAndGaussians) {
   TempDir dir;
   const auto data = std::string(E2EGS_SOURCE_DIR) + "/assets/samples/moving_gratings";
-  const CliRun r = run("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --init-images --out " +
+  const CliResult r = run_cli("edges --cpu --data " + data + " --t0 0.05 --t1 0.15 --contrast 0.25 --init-images --out " +
                        (dir / "m.exr").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "2D edge Gaussians")) << r.output;
+  EXPECT_TRUE(has(r.output, "2D edge Gaussians")) << r.output;
   const host::Image points = host::read_image(dir / "m_points.png");
   const host::Image tiles = host::read_image(dir / "m_quadtree.png");
   const host::Image gaussians = host::read_image(dir / "m_gaussians.png");
