@@ -98,7 +98,8 @@ TEST(CliRun, TinyRoomRegression) {
   std::cout << "tiny-room regression: ATE sim3 " << ate_sim3 << " m, SE(3) " << m["ate"]["se3"]["rmse"]
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
-  constexpr double kAteSim3Limit = 1.0, kPsnrFloor = 0.0;
+  // Measured (lavapipe, seed 1): ATE Sim(3) 0.043 m, SE(3) 0.090 m, PSNR 18.3 dB, 121 s.
+  constexpr double kAteSim3Limit = 0.065, kPsnrFloor = 16.5;
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
 }
