@@ -258,9 +258,14 @@ void apply_override(toml::table& root, const std::string& key, const std::string
   try {
     parsed = toml::parse("v = " + value, std::string_view("--set"));
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("--set {}={}: not a TOML value ({}); strings need quotes, e.g. "
-                                 "window.mode='\"time\"'",
-                                 key, value, e.description()));
+    // A bare word (init.mode=random) is the string it spells, as a user would mean it; the key's
+    // own check still rejects a word it does not accept.
+    const bool bare_word = !value.empty() && value.find_first_of("\"'=[]{}#\\\n") == std::string::npos;
+    if (!bare_word)
+      throw InputError(fmt::format("--set {}={}: not a TOML value ({}); strings need quotes, e.g. "
+                                   "window.mode='\"time\"'",
+                                   key, value, e.description()));
+    parsed.insert_or_assign("v", value);
   }
   const std::string section = key.substr(0, dot);
   toml::node* child = root.get(section);

@@ -67,12 +67,12 @@ TEST(Config, PresetsLoadAndRoundTrip) {
 }
 
 TEST(Config, OverridesOfEachType) {
-  const Config c = preset_config("tiny", parse_set_arguments({"loss.beta=2.5", "init.gaussians=4000",
+  const Config c = preset_config("tiny", parse_set_arguments({"loss.beta=2.5", "init.gaussians=2400",
                                                               "loss.edge_weighted=false", "window.mode=\"time\"",
                                                               "lr.pose=2", "edges.rule=\"median_mad\"",
                                                               "run.seed=9007199254740993"}));
   EXPECT_DOUBLE_EQ(c.loss.beta, 2.5);
-  EXPECT_EQ(c.init.gaussians, 4000u);
+  EXPECT_EQ(c.init.gaussians, 2400u);
   EXPECT_FALSE(c.loss.edge_weighted);
   EXPECT_EQ(c.window.mode, WindowMode::Time);
   EXPECT_DOUBLE_EQ(c.lr.pose, 2.0);  // an integer where a number is expected
@@ -110,7 +110,11 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { preset_config("tiny", {{"loss.betta", "1"}}); }, {"--set loss.betta=1", "'loss.betta' is not a known config key"});
   expect_error([] { preset_config("tiny", {{"loss.beta", "-1"}}); }, {"--set loss.beta=-1", "'loss.beta' must be in [0, 1000], got -1"});
   expect_error([] { preset_config("tiny", {{"init.gaussians", "\"many\""}}); }, {"--set init.gaussians=\"many\"", "must be an integer"});
-  expect_error([] { preset_config("tiny", {{"window.mode", "time"}}); }, {"--set window.mode=time", "not a TOML value", "quotes"});
+  // A bare word is taken as the string it spells (init.mode=random); other non-TOML text is not.
+  EXPECT_EQ(preset_config("tiny", {{"window.mode", "time"}}).window.mode, WindowMode::Time);
+  EXPECT_EQ(preset_config("tiny", {{"init.mode", "random"}}).init.mode, InitMode::Random);
+  expect_error([] { preset_config("tiny", {{"init.mode", "sideways"}}); }, {"init.mode"});
+  expect_error([] { preset_config("tiny", {{"loss.beta", "[1"}}); }, {"--set loss.beta=[1", "not a TOML value", "quotes"});
   expect_error([] { preset_config("tiny", {{"beta", "1"}}); }, {"--set beta=1", "expected section.key=value"});
   expect_error([] { preset_config("tiny", {{"loss.beta.x", "1"}}); }, {"expected section.key=value"});
   expect_error([] { parse_set_arguments({"loss.beta"}); }, {"--set 'loss.beta'", "expected section.key=value"});
