@@ -7,6 +7,7 @@
 
 #include "tests/reference/loss_reference.hpp"
 #include "tests/reference/splat_reference.hpp"
+#include "tests/splat/gpu_scene.hpp"
 #include "tools/bench_splat_scene.hpp"
 
 #include <chrono>
@@ -24,15 +25,7 @@ int main(int argc, char** argv) {
   const tools::BenchCamera bc = tools::bench_camera(width, height);
   const reference::Camera camera{bc.fx, bc.fy, bc.cx, bc.cy, int(width), int(height)};
   std::vector<reference::Gaussian> scene;
-  for (const auto& g : tools::bench_scene(count, bc, 1)) {
-    reference::Gaussian r;
-    r.mean = {g.mean_x, g.mean_y, g.mean_z};
-    r.log_scale = {g.log_scale_x, g.log_scale_y, g.log_scale_z};
-    r.rotation = {g.rot_w, g.rot_x, g.rot_y, g.rot_z};
-    r.opacity_logit = g.opacity_logit;
-    r.f_dc = g.f_dc;
-    scene.push_back(r);
-  }
+  for (const auto& g : tools::bench_scene(count, bc, 1)) scene.push_back(testing::from_gpu(g));
   const reference::RenderOptions options{0.1, 1.0 / 255.0};
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
