@@ -52,6 +52,9 @@ struct InitConfig {
   double depth_min = 0.5, depth_max = 6.0;  // inverse-depth sampling range, scene units
   double random_extent = 3.0;               // random init: half-size of the cube [-e, e]^3
   double f_dc_spread = 0.0;  // edge Gaussians: f_dc uniform in edge_init.f_dc +- this (0: all the same grey)
+  // The initial knots move together at one constant velocity (6 unknowns instead of 6 per knot)
+  // while the scene is still being formed; false: each knot on its own (IncEventGS).
+  bool constant_velocity = false;
   bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
   bool operator==(const InitConfig&) const = default;
 };
@@ -96,6 +99,11 @@ struct TrackingConfig {
   uint32_t iterations = 201;
   double lr_pose = 1e-4;
   bool constant_velocity = true;
+  // Constant-velocity prior on the tracked knot: weight / sigma^2 per axis of Log(T T_cv^-1) in the
+  // camera frame, in loss units (0: off, as in IncEventGS).
+  double prior_weight = 0.0;
+  double prior_sigma_translation = 0.01;  // scene units
+  double prior_sigma_rotation = 0.2;      // degrees
   bool operator==(const TrackingConfig&) const = default;
 };
 

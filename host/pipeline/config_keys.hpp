@@ -72,6 +72,9 @@ void visit_config(C& c, V& v) {
   v.real("random_extent", c.init.random_extent, {0, 1e6, true},
          "mode \"random\": Gaussians uniform in the cube [-e, e]^3 (IncEventGS: 3)");
   v.real("f_dc_spread", c.init.f_dc_spread, {0, 10}, "edge Gaussians' initial f_dc uniform in edge_init.f_dc +- this (edge contrast to start from)");
+  v.boolean("constant_velocity", c.init.constant_velocity,
+            "the initial knots share one constant velocity T_k = Exp(s_k xi) T_0 (s_k = (t_k - t_0) / (t_1 - t_0)) "
+            "during the initialisation; false: one free pose per knot (IncEventGS)");
   v.boolean("groundtruth_poses", c.init.groundtruth_poses,
             "diagnostic oracle: the initial knots from the ground truth, relative to the first (not pose-free)");
 
@@ -112,6 +115,13 @@ void visit_config(C& c, V& v) {
   v.real("lr_pose", c.tracking.lr_pose, {0, 10, true}, "Adam learning rate of the tracked pose");
   v.boolean("constant_velocity", c.tracking.constant_velocity,
             "seed the new knot by constant velocity; false: a copy of the previous knot");
+  v.real("prior_weight", c.tracking.prior_weight, {0, 1e12},
+         "weight of the constant-velocity prior on the tracked knot, 1/2 w sum (xi_i / sigma_i)^2 over "
+         "xi = Log(T T_cv^-1) in the camera frame, in loss units; 0: off (IncEventGS)");
+  v.real("prior_sigma_translation", c.tracking.prior_sigma_translation, kPositive,
+         "sigma of the prior's translation axes, scene units");
+  v.real("prior_sigma_rotation", c.tracking.prior_sigma_rotation, kPositive,
+         "sigma of the prior's rotation axes, degrees");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

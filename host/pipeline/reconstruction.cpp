@@ -31,6 +31,8 @@ struct StageSpec {
   size_t first_knot = 1, last_knot = 0;    // knots optimised (inclusive)
   double pose_learning_rate = 1e-4;
   bool tracking_mask = false;              // mask pixels the scene does not cover (alpha)
+  bool motion_prior = false;               // the constant-velocity prior on last_knot (tracking)
+  bool shared_velocity = false;            // knots first..last move at one velocity (init.constant_velocity)
 };
 
 uint32_t capacity_for(const Config& c) {
@@ -94,6 +96,7 @@ struct Reconstruction::State {
   WindowSampling sampling;
   engine::Buffer zero_edges;
   KnotTrajectory trajectory;
+  Eigen::Isometry3d constant_velocity_seed = Eigen::Isometry3d::Identity();  // of the newest knot
   double scene_scale = 1.0;
 
   // Last good state.
@@ -211,6 +214,7 @@ void Reconstruction::State::add_tracking_knot(size_t chunk) {
     next = se3_exp(ratio * eta) * trajectory.knot(k);
   }
   trajectory.add_knot(boundaries[chunk + 1], next);
+  constant_velocity_seed = next;
   pose_adam.reset(k + 1);
 }
 
@@ -287,7 +291,34 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   settings.density_statistics = spec.gaussians && config.densify.every > 0;
   settings.first_knot = spec.first_knot;
   settings.last_knot = spec.last_knot;
+  // Shared velocity: knot k = Exp(s_k xi) T_anchor with s_k the time from the anchor in units of the
+  // first segment; V = Exp(xi) takes the Adam steps (gradient sum_k s_k g_k, the first-order pull-back
+  // of the knots' left perturbations), and the knots are set from it after each step.
+  const bool shared_velocity = spec.shared_velocity && spec.first_knot >= 1 && spec.first_knot <= spec.last_knot;
+  const size_t anchor = spec.first_knot - 1;
+  Eigen::Isometry3d velocity = Eigen::Isometry3d::Identity();
+  PoseAdam velocity_adam(PoseAdamSettings{spec.pose_learning_rate});
+  auto span_of = [&](size_t k) {
+    return (trajectory.time(k) - trajectory.time(anchor)) / (trajectory.time(anchor + 1) - trajectory.time(anchor));
+  };
+  auto set_shared_knots = [&] {
+    const Vector6d xi = se3_log(velocity);
+    for (size_t k = spec.first_knot; k <= spec.last_knot; ++k)
+      trajectory.set_knot(k, se3_exp(span_of(k) * xi) * trajectory.knot(anchor));
+  };
+  if (shared_velocity) {
+    velocity = trajectory.knot(anchor + 1) * trajectory.knot(anchor).inverse(Eigen::Isometry);
+    set_shared_knots();
+    settings.first_knot = 1, settings.last_knot = 0;  // the trainer leaves the knots to V
+  }
   settings.pose_learning_rate = spec.pose_learning_rate;
+  if (spec.motion_prior && config.tracking.prior_weight > 0) {
+    const double w = config.tracking.prior_weight, st = config.tracking.prior_sigma_translation,
+                 sr = config.tracking.prior_sigma_rotation * M_PI / 180.0;
+    Vector6d precision;
+    precision << Eigen::Vector3d::Constant(w / (st * st)), Eigen::Vector3d::Constant(w / (sr * sr));
+    settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed, precision});
+  }
   settings.adam.lr_means = float(config.lr.means * scene_scale);
   settings.adam.lr_log_scales = float(config.lr.log_scales);
   settings.adam.lr_rotation = float(config.lr.rotation);
@@ -337,6 +368,12 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       throw DivergenceError(fmt::format("{} stage, chunk {}, iteration {}: the loss or a gradient is not finite; "
                                         "the state before the stage is kept",
                                         spec.name, current_chunk, it));
+    }
+    if (shared_velocity) {
+      Vector6d g = Vector6d::Zero();
+      for (size_t k = spec.first_knot; k <= spec.last_knot; ++k) g += span_of(k) * report.knot_gradients[k];
+      velocity_adam.step(0, g, velocity);
+      set_shared_knots();
     }
     loss = report.loss;
     ++iterations_done;
@@ -405,7 +442,8 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   const size_t n = s.chunks();
   const size_t init_chunks = s.trajectory.size() - 1;
 
-  s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false});
+  s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
+               c.init.constant_velocity});
   for (size_t chunk = init_chunks; chunk < n; ++chunk) {
     s.current_chunk = chunk;
     s.add_tracking_knot(chunk);
@@ -414,7 +452,8 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
       warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
                        s.boundaries[chunk], s.boundaries[chunk + 1]));
     } else {
-      s.run_stage({"tracking", chunk, chunk, c.tracking.iterations, false, chunk + 1, chunk + 1, c.tracking.lr_pose, true});
+      s.run_stage({"tracking", chunk, chunk, c.tracking.iterations, false, chunk + 1, chunk + 1, c.tracking.lr_pose, true,
+                   true});
     }
     if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
       const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;

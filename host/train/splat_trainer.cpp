@@ -124,6 +124,12 @@ TrainingStepReport SplatTrainer::step(std::span<const TrainingWindow> windows, K
       for (int c = 0; c < 6; ++c) g[c] = poses[12 * k + 6 * f + c];
       trajectory.accumulate_gradient(f == 0 ? windows[k].t0 : windows[k].t1, g, report.knot_gradients);
     }
+  for (const TrainingStepSettings::PosePrior& prior : settings.pose_priors) {
+    if (prior.knot >= trajectory.size()) continue;
+    const Vector6d xi = se3_log(trajectory.knot(prior.knot) * prior.mean.inverse(Eigen::Isometry));
+    report.knot_gradients[prior.knot] += prior.precision.cwiseProduct(xi);
+    report.prior += 0.5 * xi.dot(prior.precision.cwiseProduct(xi));
+  }
   report.finite = std::isfinite(report.loss);
   for (const Vector6d& g : report.knot_gradients) report.finite = report.finite && g.allFinite();
   if (!report.finite) return report;  // the caller reports the stage and iteration and restores

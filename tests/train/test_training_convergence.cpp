@@ -161,5 +161,47 @@ TEST_F(GpuTest, TrainingRecoversAPosePerturbedByFiveDegreesAndFiveCentimetres) {
   EXPECT_TRUE(estimate.knot(0).isApprox(gt_start(), 1e-12));  // knot 0 stayed fixed
 }
 
+// A pose prior is part of the objective: its energy is reported as 1/2 xi^T P xi, and where it
+// outweighs the (here perfectly fitted) events, the knot settles at the prior's mean.
+TEST_F(GpuTest, APosePriorPullsTheKnotToItsMean) {
+  std::mt19937 rng(5);
+  const auto gt_trajectory = trajectory(gt_start(), gt_end());
+  const auto gt = to_gpu(random_scene(rng, 80, reference_camera(), gt_start()));
+  Targets targets = make_targets(context(), pipelines(), gt, gt_trajectory);
+
+  host::Vector6d offset;
+  offset << 0.006, -0.004, 0.005, 0.01, 0.0, -0.012;  // 0.9 cm, 0.9 degrees
+  const Eigen::Isometry3d prior_mean = host::perturb(offset, gt_end());
+  auto estimate = trajectory(gt_start(), gt_end());
+
+  host::SplatTrainer trainer(context(), pipelines(), camera(), uint32_t(gt.size()));
+  trainer.model().upload(gt);
+  host::PoseAdam pose_adam;
+  host::TrainingStepSettings settings;
+  settings.background = 0.1f;
+  settings.loss.beta = 0.0f;
+  settings.update_gaussians = false;
+  settings.first_knot = settings.last_knot = 1;
+  host::Vector6d precision;
+  precision << 1e6, 2e6, 3e6, 4e6, 5e6, 6e6;
+  settings.pose_priors.push_back({1, prior_mean, precision});
+
+  const host::Vector6d xi0 = host::se3_log(estimate.knot(1) * prior_mean.inverse());
+  settings.pose_learning_rate = 0.0;  // a step of zero length: the report at the start
+  const auto first = trainer.step(targets.windows, estimate, pose_adam, settings);
+  ASSERT_TRUE(first.finite);
+  EXPECT_NEAR(first.prior, 0.5 * xi0.dot(precision.cwiseProduct(xi0)), 1e-9 * first.prior);
+
+  const int iterations = 200;
+  for (int it = 0; it < iterations; ++it) {
+    settings.pose_learning_rate = it < iterations / 2 ? 1e-3 : decayed(1e-3, it - iterations / 2, iterations / 2, 0.01);
+    ASSERT_TRUE(trainer.step(targets.windows, estimate, pose_adam, settings).finite) << "iteration " << it;
+  }
+  const host::Vector6d residual = host::se3_log(estimate.knot(1) * prior_mean.inverse());
+  EXPECT_LT(residual.tail<3>().norm() * 180.0 / M_PI, 0.02) << residual.transpose();
+  EXPECT_LT(residual.head<3>().norm(), 2e-4) << residual.transpose();
+  EXPECT_TRUE(estimate.knot(0).isApprox(gt_start(), 1e-12));
+}
+
 }  // namespace
 }  // namespace e2egs::testing
