@@ -45,6 +45,25 @@ void GaussianModel::upload(std::span<const GaussianParams> params) {
   count_ = static_cast<uint32_t>(params.size());
 }
 
+void GaussianModel::append(std::span<const GaussianParams> params) {
+  if (params.size() > capacity_ - count_)
+    throw engine::EngineError(fmt::format("Gaussian model: {} more Gaussians exceed the capacity of {} ({} live)",
+                                          params.size(), capacity_, count_));
+  if (params.empty()) return;
+  const VkDeviceSize offset = VkDeviceSize{count_} * sizeof(GaussianParams);
+  {
+    engine::CommandBatch batch(context_);
+    for (const engine::Buffer* b : {&first_moments(), &second_moments(), &gradients()})
+      batch.fill(BufferRange(*b, offset, params.size() * sizeof(GaussianParams)), 0);
+    batch.fill(BufferRange(stats(), VkDeviceSize{count_} * sizeof(shared::GaussianStats),
+                           params.size() * sizeof(shared::GaussianStats)),
+               0);
+    batch.submit_and_wait();
+  }
+  engine::upload(context_, this->params(), params, offset);
+  count_ += static_cast<uint32_t>(params.size());
+}
+
 void GaussianModel::upload_moments(std::span<const GaussianParams> first, std::span<const GaussianParams> second) {
   check_count(first.size(), "the first moments");
   check_count(second.size(), "the second moments");

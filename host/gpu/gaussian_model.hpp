@@ -24,6 +24,9 @@ class GaussianModel {
 
   // Replaces the scene: count = params.size(); moments, gradients and statistics zeroed.
   void upload(std::span<const shared::GaussianParams> params);
+  // Adds Gaussians after the live ones (count grows by params.size()) with zero moments, gradients
+  // and statistics; the live ones and their Adam state stay on the device untouched.
+  void append(std::span<const shared::GaussianParams> params);
   // Restores Adam state (e.g. a checkpoint); each must hold count() entries.
   void upload_moments(std::span<const shared::GaussianParams> first, std::span<const shared::GaussianParams> second);
   void upload_gradients(std::span<const shared::GaussianParams> gradients);

@@ -248,8 +248,8 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
     depth = depths[depths.size() / 2];
   }
 
-  std::vector<shared::GaussianParams> params = model.download();
-  std::vector<shared::GaussianParams> m1 = model.download_first_moments(), m2 = model.download_second_moments();
+  std::vector<shared::GaussianParams> params;
+  params.reserve(n);
   const Eigen::Isometry3d T_wc = T_cw.inverse(Eigen::Isometry);
   std::normal_distribution<double> jitter(0.0, 0.2);
   const float logit = static_cast<float>(std::log(config.edge_init.opacity / (1.0 - config.edge_init.opacity)));
@@ -265,11 +265,8 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
     g.opacity_logit = logit;
     g.f_dc = float(config.edge_init.f_dc);
     params.push_back(g);
-    m1.push_back({});
-    m2.push_back({});
   }
-  model.upload(params);
-  model.upload_moments(m1, m2);
+  model.append(params);
 }
 
 void Reconstruction::State::run_stage(const StageSpec& spec) {

@@ -166,5 +166,37 @@ TEST_F(AdamTest, ModelRejectsSizesThatDoNotFit) {
   EXPECT_THROW(host::GaussianModel(context(), 0), engine::EngineError);
 }
 
+TEST_F(AdamTest, AppendKeepsTheLiveGaussiansAndTheirMomentsAndStartsTheNewOnesFresh) {
+  host::GaussianModel model(context(), 10);
+  std::mt19937 rng(15);
+  const auto live = random_gaussians(rng, 6), m1 = random_gradients(rng, 6), m2 = random_gradients(rng, 6);
+  model.upload(live);
+  model.upload_moments(m1, m2);
+  // The spare rows of the live set hold garbage, as after a densify that shrank the model.
+  model.upload_gradients(random_gradients(rng, 6));
+  const auto added = random_gaussians(rng, 3);
+  model.append(added);
+  ASSERT_EQ(model.count(), 9u);
+  const auto params = model.download(), first = model.download_first_moments(), second = model.download_second_moments();
+  const auto gradients = model.download_gradients();
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_TRUE(bit_equal(params[i], live[i])) << i;
+    EXPECT_TRUE(bit_equal(first[i], m1[i])) << i;
+    EXPECT_TRUE(bit_equal(second[i], m2[i])) << i;
+  }
+  const shared::GaussianParams zero{};
+  for (size_t i = 6; i < 9; ++i) {
+    EXPECT_TRUE(bit_equal(params[i], added[i - 6])) << i;
+    EXPECT_TRUE(bit_equal(first[i], zero)) << i;
+    EXPECT_TRUE(bit_equal(second[i], zero)) << i;
+    EXPECT_TRUE(bit_equal(gradients[i], zero)) << i;
+  }
+  for (const shared::GaussianStats& s : model.download_stats()) EXPECT_EQ(s.visible_count, 0u);
+  EXPECT_THROW(model.append(random_gaussians(rng, 2)), engine::EngineError);  // 11 > 10
+  EXPECT_EQ(model.count(), 9u);
+  model.append({});
+  EXPECT_EQ(model.count(), 9u);
+}
+
 }  // namespace
 }  // namespace e2egs::testing
