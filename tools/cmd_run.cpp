@@ -30,6 +30,8 @@ namespace fs = std::filesystem;
 struct RunOptions {
   fs::path data, out, config, calib, groundtruth, frames;
   std::string preset, format;
+  std::string groundtruth_format = "auto";
+  size_t camera_index = 2;
   std::optional<uint64_t> seed;
   std::optional<uint32_t> dump_every;
   std::vector<std::string> sets;
@@ -51,34 +53,104 @@ fs::path beside(const fs::path& data, const char* name) {
   return folder / name;
 }
 
+// The camera: an ECD calib.txt (radtan) or a TUM-VIE calibration JSON (Basalt layout, Kannala-Brandt
+// "kb4" or pinhole; camera --camera-index), and for the JSON the camera-to-IMU extrinsics that the
+// mocap ground truth needs.
+struct Calibration {
+  host::CameraModel model = host::CameraModel::pinhole({1, 1, 0, 0, 1, 1});
+  std::optional<Eigen::Isometry3d> T_imu_camera;
+};
+
+bool is_json(const fs::path& p) { return p.extension() == ".json"; }
+
+Calibration read_calibration(const fs::path& calib, const RunOptions& o, std::optional<host::SensorSize>& sensor) {
+  if (!fs::exists(calib))
+    throw host::InputError(fmt::format("{}: no calibration (pass --calib: an ECD calib.txt or a TUM-VIE calibration "
+                                       "JSON)",
+                                       calib.string()));
+  Calibration c;
+  if (is_json(calib)) {
+    const host::TumVieCamera camera = host::read_tum_vie_calibration(calib, o.camera_index);
+    const host::PinholeIntrinsics& k = camera.camera.intrinsics();
+    if (sensor && (sensor->width != k.width || sensor->height != k.height))
+      throw host::InputError(fmt::format("{}: camera {} is {}x{}, the sensor given is {}x{}", calib.string(),
+                                         o.camera_index, k.width, k.height, sensor->width, sensor->height));
+    sensor = host::SensorSize{k.width, k.height};
+    c.model = camera.camera;
+    c.T_imu_camera = camera.T_imu_camera;
+    return c;
+  }
+  if (!sensor) throw std::logic_error("read_calibration: the sensor size must be known for calib.txt");
+  c.model = host::read_ecd_calibration(calib, *sensor);
+  return c;
+}
+
+// The number of fields on the first data line (the Replica matrices have 16, TUM lines 8).
+size_t first_line_fields(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    size_t n = 0;
+    for (std::string f; fields >> f;) ++n;
+    if (n > 0) return n;
+  }
+  return 0;
+}
+
+std::optional<host::Trajectory> read_groundtruth(const RunOptions& o, const Calibration& calib) {
+  fs::path gt = o.groundtruth;
+  if (gt.empty()) {
+    if (fs::exists(beside(o.data, "groundtruth.txt"))) gt = beside(o.data, "groundtruth.txt");
+    else if (fs::exists(beside(o.data, "traj.txt"))) gt = beside(o.data, "traj.txt");
+    else return std::nullopt;
+  } else if (!fs::exists(gt)) {
+    throw host::InputError(fmt::format("{}: no such ground-truth file", gt.string()));
+  }
+  std::string format = o.groundtruth_format;
+  if (format == "auto") format = first_line_fields(gt) == 16 ? "replica" : "tum";
+  if (format == "replica") {
+    const fs::path times = gt.parent_path() / "poses_ts.txt";
+    if (!fs::exists(times))
+      throw host::InputError(fmt::format("{}: the Replica pose times poses_ts.txt are not beside it", gt.string()));
+    return host::read_pose_matrices(gt, times);
+  }
+  if (format == "tumvie-mocap") {
+    if (!calib.T_imu_camera)
+      throw host::InputError(fmt::format("{}: the mocap ground truth needs the IMU-to-camera extrinsics of a TUM-VIE "
+                                         "calibration JSON (--calib)",
+                                         gt.string()));
+    return host::read_tumvie_mocap(gt, *calib.T_imu_camera);
+  }
+  return host::read_tum(gt);
+}
+
 Dataset read_dataset(const RunOptions& o) {
   Dataset d;
   const host::EventFormat format = o.format.empty() ? host::detect_event_format(o.data) : host::parse_event_format(o.format);
   std::optional<host::SensorSize> sensor;
   if (o.width > 0) sensor = host::SensorSize{o.width, o.height};
   else sensor = host::ecd_sensor_size(beside(o.data, "."));
-  if (!sensor)
+  const fs::path calib_path = o.calib.empty() ? beside(o.data, "calib.txt") : o.calib;
+  if (!sensor && !is_json(calib_path))
     throw host::InputError(fmt::format("{}: sensor size unknown: pass --width and --height (no frame listed in an "
-                                       "images.txt beside the events)",
+                                       "images.txt beside the events, no calibration JSON)",
                                        o.data.string()));
+  const Calibration calib = read_calibration(calib_path, o, sensor);
   d.events = host::read_events(o.data, format, sensor);
   if (d.events.size() < 2) throw host::InputError(fmt::format("{}: fewer than two events", o.data.string()));
 
-  const fs::path calib = o.calib.empty() ? beside(o.data, "calib.txt") : o.calib;
-  if (!fs::exists(calib))
-    throw host::InputError(fmt::format("{}: no calibration (pass --calib, an ECD calib.txt)", calib.string()));
-  const host::CameraModel model = host::read_ecd_calibration(calib, *sensor);
-  const host::PinholeIntrinsics& k = model.intrinsics();
+  const host::PinholeIntrinsics& k = calib.model.intrinsics();
   bool distorted = false;
-  for (double c : model.coefficients()) distorted = distorted || c != 0.0;
+  for (double c : calib.model.coefficients()) distorted = distorted || c != 0.0;
   if (distorted) {
     // Events are moved to the pinhole camera of the same intrinsics; those that leave it are dropped.
-    host::undistort_events(d.events, host::build_undistortion_map(model, k));
+    host::undistort_events(d.events, host::build_undistortion_map(calib.model, k));
   }
   d.camera = {float(k.fx), float(k.fy), float(k.cx), float(k.cy), sensor->width, sensor->height};
 
-  const fs::path gt = o.groundtruth.empty() ? beside(o.data, "groundtruth.txt") : o.groundtruth;
-  if (fs::exists(gt)) d.groundtruth = host::read_tum(gt);
+  d.groundtruth = read_groundtruth(o, calib);
   const fs::path frames = o.frames.empty() ? beside(o.data, "images.txt") : o.frames;
   if (fs::exists(frames)) d.frame_list = frames;
   return d;
@@ -170,7 +242,8 @@ void register_run(CLI::App& app) {
   command->footer(
       "Writes DIR/: trajectory.txt (TUM, camera-to-world), gaussians.ply (3DGS), config.toml, log.txt,\n"
       "renders/ (at the ground-truth frame times), dumps/ (--dump-every), metrics.json, report.html.\n"
-      "Beside the events it reads calib.txt, and when present groundtruth.txt and images.txt.");
+      "Beside the events it reads calib.txt, and when present groundtruth.txt (or the Replica traj.txt with\n"
+      "poses_ts.txt) and images.txt.");
   command->add_option("--data", o->data, "Event data: a dataset folder or an event file")->required();
   command->add_option("--out", o->out, "Output folder")->required();
   command->add_option("--config", o->config, "TOML configuration (docs/config.md)")->check(CLI::ExistingFile);
@@ -179,8 +252,15 @@ void register_run(CLI::App& app) {
   command->add_option("--seed", o->seed, "Random seed (run.seed)");
   command->add_option("--dump-every", o->dump_every, "Write inspection images every N iterations (run.dump_every)");
   command->add_option("--format", o->format, "Event format (default: detected)");
-  command->add_option("--calib", o->calib, "Calibration (default: calib.txt beside the events)");
-  command->add_option("--groundtruth", o->groundtruth, "TUM ground truth (default: groundtruth.txt beside)");
+  command->add_option("--calib", o->calib,
+                      "Calibration: an ECD calib.txt or a TUM-VIE calibration JSON (default: calib.txt beside the events)");
+  command->add_option("--camera-index", o->camera_index, "Camera of a TUM-VIE calibration JSON (2: left event camera)");
+  command->add_option("--groundtruth", o->groundtruth,
+                      "Ground truth (default: groundtruth.txt, else traj.txt, beside the events)");
+  command->add_option("--groundtruth-format", o->groundtruth_format,
+                      "auto (16 numbers a line: Replica traj.txt, else TUM), tum, replica (traj.txt with poses_ts.txt "
+                      "beside), tumvie-mocap (microseconds, IMU poses; needs the calibration JSON)")
+      ->check(CLI::IsMember({"auto", "tum", "replica", "tumvie-mocap"}));
   command->add_option("--frames", o->frames, "Ground-truth frames list (default: images.txt beside)");
   command->add_option("--width", o->width, "Sensor width (default: from the frames)");
   command->add_option("--height", o->height, "Sensor height");
