@@ -12,12 +12,14 @@ namespace e2egs::tools {
 
 struct EdgeMapOptions {
   host::EdgeMapParams params;
-  std::string rule = "otsu";
+  std::string rule = "floor";
 
   // params with the rule named on the command line applied.
   host::EdgeMapParams resolved() const {
     host::EdgeMapParams p = params;
-    p.rule = rule == "mad" ? host::PatchThresholdRule::MedianMad : host::PatchThresholdRule::Otsu;
+    p.rule = rule == "mad"     ? host::PatchThresholdRule::MedianMad
+             : rule == "otsu" ? host::PatchThresholdRule::Otsu
+                              : host::PatchThresholdRule::OtsuNoiseFloor;
     return p;
   }
 };
@@ -28,10 +30,15 @@ inline void add_edge_map_options(CLI::App& command, EdgeMapOptions& o) {
   command.add_option("--patch-size", p.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
   command.add_option("--overlap", p.overlap, "rho, in [0, 1)")->capture_default_str()->check(CLI::Range(0.0, 0.999));
   command.add_option("--sigma", p.sigma, "G_sigma on each event map, pixels")->capture_default_str();
-  command.add_option("--rule", o.rule, "Patch threshold tau on log C: otsu or mad (median + k MAD)")
-      ->check(CLI::IsMember({"otsu", "mad"}))
+  command.add_option("--rule", o.rule,
+                     "Patch threshold tau on log C: otsu, mad (median + k MAD) or floor (min of otsu and the "
+                     "noise floor + k sigmas)")
+      ->check(CLI::IsMember({"otsu", "mad", "floor"}))
       ->capture_default_str();
   command.add_option("--mad-k", p.mad_k, "k of the mad rule")->capture_default_str();
+  command.add_option("--noise-k", p.noise_k, "k of the floor rule, noise-floor sigmas of log C")->capture_default_str();
+  command.add_option("--pixel-k", p.pixel_k, "Pixel gate: max_t D counts above pixel_k * the median peak of the quiet background patches; 0: off")
+      ->capture_default_str();
   command.add_option("--sigma-post", p.sigma_post, "Smoothing of M_raw, pixels")->capture_default_str();
   command.add_option("--closing-radius", p.closing_radius, "Morphological closing radius")->capture_default_str();
 }

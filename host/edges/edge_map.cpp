@@ -23,8 +23,8 @@ void check_params(SensorSize size, size_t map_count, const EdgeMapParams& params
          "x" + std::to_string(size.height));
   if (!(params.overlap >= 0.0 && params.overlap < 1.0))
     fail("overlap must lie in [0, 1), got " + std::to_string(params.overlap));
-  for (double s : {params.sigma, params.sigma_post, params.mad_k})
-    if (!std::isfinite(s) || s < 0.0) fail("sigma, sigma_post and mad_k must be finite and >= 0");
+  for (double s : {params.sigma, params.sigma_post, params.mad_k, params.noise_k, params.pixel_k})
+    if (!std::isfinite(s) || s < 0.0) fail("sigma, sigma_post, mad_k, noise_k and pixel_k must be finite and >= 0");
 }
 
 double population_variance(const ScalarMap& d, uint32_t x0, uint32_t y0, uint32_t p) {
@@ -74,7 +74,12 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
     diffs.push_back(std::move(d));
   }
 
-  // Step 3: patch scores.
+  // R = max_t D_t, for the patch peaks (step 3) and the refinement (step 5).
+  ScalarMap response(size.width, size.height);
+  for (const ScalarMap& d : diffs)
+    for (size_t i = 0; i < pixels; ++i) response.values[i] = std::max(response.values[i], d.values[i]);
+
+  // Step 3: patch scores, and each patch's peak R.
   EdgeMapResult r;
   r.size = size;
   r.patch_size = params.patch_size;
@@ -83,22 +88,27 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
   const std::vector<uint32_t> ys = patch_origins(size.height, r.patch_size, r.stride);
   r.patch_columns = static_cast<uint32_t>(xs.size());
   r.patch_rows = static_cast<uint32_t>(ys.size());
-  std::vector<double> scores;
+  std::vector<double> scores, peaks;
   for (uint32_t y : ys)
     for (uint32_t x : xs) {
-      double c = 0.0;
+      double c = 0.0, peak = 0.0;
       for (const ScalarMap& d : diffs) c = std::max(c, population_variance(d, x, y, r.patch_size));
-      r.patches.push_back({x, y, c, false});
+      for (uint32_t j = y; j < y + r.patch_size; ++j)
+        for (uint32_t i = x; i < x + r.patch_size; ++i) peak = std::max(peak, response.at(i, j));
+      r.patches.push_back({x, y, c, peak, false});
       scores.push_back(c);
+      peaks.push_back(peak);
     }
 
-  // Step 4.
+  // Step 4, and the pixel gate of step 5 from the same background.
   r.tau = patch_threshold(scores, params);
+  r.noise_floor = patch_noise_floor(scores, params.noise_k);
+  r.pixel_gate = pixel_gate(scores, peaks, params);
 
-  // Step 5: R, then the largest R / sqrt(C) over the edge patches covering each pixel.
-  ScalarMap response(size.width, size.height);
-  for (const ScalarMap& d : diffs)
-    for (size_t i = 0; i < pixels; ++i) response.values[i] = std::max(response.values[i], d.values[i]);
+  // Step 5: R where it exceeds the gate (else 0), then the largest R / sqrt(C) over the edge
+  // patches covering each pixel.
+  for (double& v : response.values)
+    if (!(v > r.pixel_gate)) v = 0.0;
   r.raw = ScalarMap(size.width, size.height);
   for (EdgePatch& patch : r.patches) {
     patch.edge = patch.score > r.tau;
@@ -119,18 +129,60 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
 
 }  // namespace
 
-double patch_threshold(std::span<const double> scores, const EdgeMapParams& params) {
+namespace {
+
+std::vector<double> positive_logs(std::span<const double> scores) {
   std::vector<double> logs;
-  double largest = 0.0;
   for (double c : scores)
-    if (c > 0.0) {
-      logs.push_back(std::log(c));
-      largest = std::max(largest, c);
-    }
+    if (c > 0.0) logs.push_back(std::log(c));
+  return logs;
+}
+
+NoiseFloor noise_floor_of_logs(std::span<const double> logs, double k) {
+  NoiseFloor f;
+  f.mode = half_sample_mode(logs);
+  std::vector<double> below;  // never empty: the mode is a mean of sample values, so >= the least
+  for (double l : logs)
+    if (l <= f.mode) below.push_back(f.mode - l);
+  f.spread = 1.4826 * median(below);
+  f.threshold = std::exp(f.mode + k * f.spread);
+  return f;
+}
+
+}  // namespace
+
+NoiseFloor patch_noise_floor(std::span<const double> scores, double k) {
+  const std::vector<double> logs = positive_logs(scores);
+  if (logs.empty()) return {};
+  return noise_floor_of_logs(logs, k);
+}
+
+double patch_threshold(std::span<const double> scores, const EdgeMapParams& params) {
+  const std::vector<double> logs = positive_logs(scores);
   if (logs.empty()) return 0.0;
   if (params.rule == PatchThresholdRule::MedianMad) return std::exp(median_mad_threshold(logs, params.mad_k));
   const std::optional<double> split = otsu_threshold(logs);
-  return split ? std::exp(*split) : largest;
+  // No split: the largest score itself (exp of its log may round below it).
+  const double otsu = split ? std::exp(*split) : *std::max_element(scores.begin(), scores.end());
+  if (params.rule == PatchThresholdRule::Otsu) return otsu;
+  const NoiseFloor floor = noise_floor_of_logs(logs, params.noise_k);
+  return std::min(std::max(otsu, std::exp(floor.mode)), floor.threshold);
+}
+
+double pixel_gate(std::span<const double> scores, std::span<const double> peaks, const EdgeMapParams& params) {
+  if (scores.size() != peaks.size()) throw std::invalid_argument("pixel_gate: one peak per patch score");
+  if (params.pixel_k == 0.0) return 0.0;
+  const std::vector<double> logs = positive_logs(scores);
+  if (logs.empty()) return 0.0;
+  // Quiet background: not an edge patch (the background lies below tau by definition: where a rule
+  // put tau under the mode, Otsu or median + k MAD with most patches structured, the mode is not
+  // the background's) and at or below the mode.
+  const double mode = half_sample_mode(logs), tau = patch_threshold(scores, params);
+  std::vector<double> quiet;
+  for (size_t i = 0; i < scores.size(); ++i)
+    if (scores[i] > 0.0 && !(scores[i] > tau) && std::log(scores[i]) <= mode) quiet.push_back(peaks[i]);
+  if (quiet.empty()) return 0.0;
+  return params.pixel_k * median(quiet);
 }
 
 uint32_t patch_stride(uint32_t patch_size, double overlap) {

@@ -96,6 +96,28 @@ double median_mad_threshold(std::span<const double> values, double k) {
   return m + k * 1.4826 * median(deviation);
 }
 
+double half_sample_mode(std::span<const double> values) {
+  if (values.empty()) throw std::invalid_argument("half-sample mode of an empty set");
+  std::vector<double> v(values.begin(), values.end());
+  std::sort(v.begin(), v.end());
+  size_t first = 0, n = v.size();
+  while (n > 3) {
+    const size_t half = (n + 1) / 2;
+    size_t best = first;
+    for (size_t i = first; i + half <= first + n; ++i)
+      if (v[i + half - 1] - v[i] < v[best + half - 1] - v[best]) best = i;
+    first = best;
+    n = half;
+  }
+  if (n == 3) {
+    const double lower = v[first + 1] - v[first], upper = v[first + 2] - v[first + 1];
+    if (lower < upper) return 0.5 * (v[first] + v[first + 1]);
+    if (upper < lower) return 0.5 * (v[first + 1] + v[first + 2]);
+    return v[first + 1];
+  }
+  return n == 2 ? 0.5 * (v[first] + v[first + 1]) : v[first];
+}
+
 namespace {
 
 // Separable square min/max filter; `outside` is the value pixels beyond the border take.

@@ -65,6 +65,13 @@ double median(std::span<const double> values);
 // When more than half of the values are equal the MAD is 0 and the threshold is the median.
 double median_mad_threshold(std::span<const double> values, double k);
 
+// Half-sample mode (Bickel and Fruehwirth 2006): sort, then repeatedly keep the ceil(n/2)
+// consecutive values of smallest range (the first on a tie) until three or fewer remain; of
+// three, the mean of the closer pair (the middle value when both gaps are equal); of one or two,
+// their mean. A robust estimate of the densest point of a sample that needs no bin width and is
+// not moved by a minority of values far from it. Throws for an empty input.
+double half_sample_mode(std::span<const double> values);
+
 // Binary morphology with a (2r+1) x (2r+1) square structuring element. Outside the image counts as
 // background for dilation and as foreground for erosion, so that closing = erode(dilate(.)) never
 // removes a pixel (closing is extensive) and does not eat the image border.

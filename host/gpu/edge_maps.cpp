@@ -27,8 +27,8 @@ void check_params(SensorSize size, const EdgeMapParams& params) {
     fail(fmt::format("patch size {} exceeds the image {}x{}", params.patch_size, size.width, size.height));
   if (!(params.overlap >= 0.0 && params.overlap < 1.0))
     fail(fmt::format("overlap must lie in [0, 1), got {}", params.overlap));
-  for (double s : {params.sigma, params.sigma_post, params.mad_k})
-    if (!std::isfinite(s) || s < 0.0) fail("sigma, sigma_post and mad_k must be finite and >= 0");
+  for (double s : {params.sigma, params.sigma_post, params.mad_k, params.noise_k, params.pixel_k})
+    if (!std::isfinite(s) || s < 0.0) fail("sigma, sigma_post, mad_k, noise_k and pixel_k must be finite and >= 0");
 }
 
 // The float f with (v > f) == (double(v) > t) for every float v: t rounded toward -inf.
@@ -40,10 +40,11 @@ float threshold_float(double t) {
 
 // Byte offsets of what the host reads in EdgeMapBuffers::readback.
 struct ReadbackLayout {
-  size_t flags = 0, scores, smoothed, raw, map, kept, support, bytes;
+  size_t flags = 0, scores, peaks, smoothed, raw, map, kept, support, bytes;
   ReadbackLayout(size_t pixels, size_t patches)
       : scores(16),
-        smoothed(scores + 4 * patches),
+        peaks(scores + 4 * patches),
+        smoothed(peaks + 4 * patches),
         raw(smoothed + 4 * pixels),
         map(raw + 4 * pixels),
         kept(map + 4 * pixels),
@@ -99,6 +100,7 @@ EdgeMapBuffers::EdgeMapBuffers(const engine::Context& context, SensorSize image,
   blurred = engine::device_buffer<float>(context, t * n, "edge blurred maps");
   diffs = engine::device_buffer<float>(context, (t - 1) * n, "edge temporal differences");
   scores = engine::device_buffer<float>(context, patch_count(), "edge patch scores");
+  peaks = engine::device_buffer<float>(context, patch_count(), "edge patch peaks");
   raw = engine::device_buffer<float>(context, n, "edge M_raw");
   smoothed = engine::device_buffer<float>(context, n, "edge smoothed");
   kept = engine::device_buffer<uint32_t>(context, n, "edge kept");
@@ -122,7 +124,7 @@ EdgeMapKernels::EdgeMapKernels(engine::PipelineCache& cache)
       blur_cols_(cache.get({"edges/blur_cols", 3, sizeof(shared::EdgeBlurPush)})),
       diff_(cache.get({"edges/temporal_diff", 2, sizeof(shared::EdgeDiffPush)})),
       check_(cache.get({"edges/check_maps", 2, sizeof(shared::EdgeCheckPush)})),
-      variance_(cache.get({"edges/patch_variance", 3, sizeof(shared::EdgePatchPush)})),
+      variance_(cache.get({"edges/patch_variance", 4, sizeof(shared::EdgePatchPush)})),
       raw_(cache.get({"edges/raw_map", 4, sizeof(shared::EdgePatchPush)})),
       normalise_(cache.get({"edges/normalise", 2, sizeof(shared::EdgeNormalisePush)})),
       keep_(cache.get({"edges/keep", 2, sizeof(shared::EdgeKeepPush)})),
@@ -158,7 +160,7 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
     batch.dispatch(blur_cols_, {BufferRange(b.rows), taps, BufferRange(out)}, push, groups(uint64_t{planes} * pixels));
   };
   shared::EdgePatchPush patch_push{w,    h,         params.patch_size, b.stride,    columns, rows,
-                                   b.regular_columns, b.regular_rows,  t_count - 1, 0.0f};
+                                   b.regular_columns, b.regular_rows,  t_count - 1, 0.0f, 0.0f};
   engine::CommandBatch batch(context_, profiler);
 
   // Submit 1: input check, B_t, D_t, patch scores.
@@ -176,11 +178,13 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   {
     engine::PassScope pass(batch, "edges/scores");
     batch.barrier();
-    batch.dispatch(variance_, {BufferRange(b.diffs), BufferRange(b.origins), BufferRange(b.scores)}, patch_push,
+    batch.dispatch(variance_,
+                   {BufferRange(b.diffs), BufferRange(b.origins), BufferRange(b.scores), BufferRange(b.peaks)}, patch_push,
                    engine::linear_groups(device, patches, EDGE_PATCH_WORKGROUP_SIZE));
     batch.barrier();
     to_readback(batch, b.flags, layout.flags, 4);
     to_readback(batch, b.scores, layout.scores, size_t{patches} * 4);
+    to_readback(batch, b.peaks, layout.peaks, size_t{patches} * 4);
   }
   batch.submit_and_wait();
   b.readback.invalidate_mapped();
@@ -189,6 +193,8 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   if (!(flags & EDGE_CHECK_NONZERO)) fail("every event map is all zero (no events in the windows)");
   const std::vector<float> score_values = read_back<float>(b.readback, layout.scores, patches);
   const std::vector<double> scores(score_values.begin(), score_values.end());
+  const std::vector<float> peak_values = read_back<float>(b.readback, layout.peaks, patches);
+  const std::vector<double> peaks(peak_values.begin(), peak_values.end());
   for (double s : scores)
     if (!std::isfinite(s)) fail("a patch score overflows float (event map values too large)");
 
@@ -198,16 +204,19 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   r.stride = b.stride;
   r.patch_columns = columns;
   r.patch_rows = rows;
-  // Step 4 on the host with the reference's own function.
+  // Step 4 and the pixel gate on the host with the reference's own functions.
   r.tau = patch_threshold(scores, params);
+  r.noise_floor = patch_noise_floor(scores, params.noise_k);
+  r.pixel_gate = pixel_gate(scores, peaks, params);
   for (uint32_t i = 0; i < patches; ++i) {
     const bool edge = scores[i] > r.tau;
-    r.patches.push_back({b.x_origins[i % columns], b.y_origins[i / columns], scores[i], edge});
+    r.patches.push_back({b.x_origins[i % columns], b.y_origins[i / columns], scores[i], peaks[i], edge});
     r.edge_patches += edge ? 1 : 0;
   }
 
   // Submit 2: M_raw, its normalisation, S.
   patch_push.tau = threshold_float(r.tau);
+  patch_push.gate = threshold_float(r.pixel_gate);
   {
     engine::PassScope pass(batch, "edges/raw");
     batch.dispatch(raw_, {BufferRange(b.scores), BufferRange(b.origins), BufferRange(b.raw), BufferRange(b.diffs)},

@@ -4,12 +4,14 @@
 //
 // Input: T = params.windows event maps already on the device, [window][pixel] floats (the layout
 // of EventMapBuffers::maps). Three submits, split where a threshold is needed:
-//   1. "edges/blur":   input check, blur of every E_t, D_t; "edges/scores": patch scores (read back)
+//   1. "edges/blur":   input check, blur of every E_t, D_t; "edges/scores": patch scores and
+//                      peaks (read back)
 //   2. "edges/raw":    M_raw (R / sqrt(C) over the edge patches, normalised by engine::Reduce
 //                      MaxFloat), S = G_post * M_raw (read back)
 //   3. "edges/post":   kept, closing, fill, M normalised (raw, map and masks read back)
-// The two thresholds (tau on the patch scores, Otsu on the non-zero S) are computed on the host
-// from those small readbacks with the reference's own functions (patch_threshold, otsu_threshold), so
+// The thresholds (tau and the pixel gate from the patch scores and peaks, Otsu on the non-zero S)
+// are computed on the host from those small readbacks with the reference's own functions
+// (patch_threshold, pixel_gate, otsu_threshold), so
 // the GPU and the reference apply the same rule to the same kind of values.
 
 #include "engine/buffer.hpp"
@@ -41,6 +43,7 @@ struct EdgeMapBuffers {
   engine::Buffer blurred;   // float[T][pixels]: B_t
   engine::Buffer diffs;     // float[T - 1][pixels]: D_t
   engine::Buffer scores;    // float[rows * columns]: C(P), row-major over the patch grid
+  engine::Buffer peaks;     // float[rows * columns]: max over P of max_t D_t
   engine::Buffer raw;       // float[pixels]: M_raw, normalised to max 1
   engine::Buffer smoothed;  // float[pixels]: S
   engine::Buffer kept, mask, support;  // uint[pixels]: S > threshold, scratch, closing of kept

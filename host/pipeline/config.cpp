@@ -375,6 +375,8 @@ EdgeMapParams edge_map_params(const Config& c) {
   p.sigma = c.edges.sigma;
   p.rule = c.edges.rule;
   p.mad_k = c.edges.mad_k;
+  p.noise_k = c.edges.noise_k;
+  p.pixel_k = c.edges.pixel_k;
   p.sigma_post = c.edges.sigma_post;
   p.closing_radius = c.edges.closing_radius;
   return p;

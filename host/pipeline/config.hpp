@@ -63,8 +63,10 @@ struct EdgesConfig {
   uint32_t patch_size = 16;
   double overlap = 0.5;
   double sigma = 1.0;
-  PatchThresholdRule rule = PatchThresholdRule::Otsu;
+  PatchThresholdRule rule = PatchThresholdRule::OtsuNoiseFloor;
   double mad_k = 3.0;
+  double noise_k = 3.0;
+  double pixel_k = 1.0;
   double sigma_post = 1.0;
   uint32_t closing_radius = 1;
   bool operator==(const EdgesConfig&) const = default;

@@ -31,8 +31,9 @@ using Choices = std::array<std::pair<const char*, E>, N>;
 inline constexpr Choices<WindowMode, 2> kWindowModes{{{"time", WindowMode::Time}, {"count", WindowMode::Count}}};
 inline constexpr Choices<InitMode, 2> kInitModes{{{"edge", InitMode::Edge}, {"random", InitMode::Random}}};
 inline constexpr Choices<LossLog, 2> kLossLogs{{{"linlog", LossLog::LinLog}, {"log", LossLog::Log}}};
-inline constexpr Choices<PatchThresholdRule, 2> kRules{
-    {{"otsu", PatchThresholdRule::Otsu}, {"median_mad", PatchThresholdRule::MedianMad}}};
+inline constexpr Choices<PatchThresholdRule, 3> kRules{{{"otsu_noise_floor", PatchThresholdRule::OtsuNoiseFloor},
+                                                        {"otsu", PatchThresholdRule::Otsu},
+                                                        {"median_mad", PatchThresholdRule::MedianMad}}};
 
 // C is Config or const Config. The visitor provides section(name, doc), real(key, value, Limits,
 // doc), integer(key, value, IntLimits, doc), boolean(key, value, doc), choice(key, value,
@@ -83,8 +84,13 @@ void visit_config(C& c, V& v) {
   v.real("overlap", c.edges.overlap, {0, 1, false, true}, "rho, patch overlap; stride max(1, round(p (1 - rho)))");
   v.real("sigma", c.edges.sigma, {0, 100}, "G_sigma on each event map, pixels");
   v.choice("rule", c.edges.rule, kRules,
-           "patch threshold tau: Otsu's split, or median + mad_k * 1.4826 * MAD of the patch scores");
+           "patch threshold tau on log C: Otsu's split clamped to [m, m + noise_k s] of the noise floor (mode m, "
+           "lower-side sigma s), Otsu's split alone, or median + mad_k * 1.4826 * MAD");
   v.real("mad_k", c.edges.mad_k, {0, 100}, "k of rule \"median_mad\"");
+  v.real("noise_k", c.edges.noise_k, {0, 100}, "k of rule \"otsu_noise_floor\", sigmas of the noise floor of log C");
+  v.real("pixel_k", c.edges.pixel_k, {0, 100},
+         "pixel gate: max_t D_t counts only above pixel_k * the median peak (max_t D_t) of the quiet background "
+         "patches (log C <= noise-floor mode); 0: off");
   v.real("sigma_post", c.edges.sigma_post, {0, 100}, "smoothing of M_raw, pixels");
   v.integer("closing_radius", c.edges.closing_radius, {0, 64}, "morphological closing radius, pixels");
 

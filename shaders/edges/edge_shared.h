@@ -7,10 +7,12 @@
 //   temporal_diff          D[t - 1] = |B[t] - B[t - 1]|, t = 1..T-1
 //   check_maps             flags: bit 0 any non-zero input value, bit 1 any non-finite one
 //   patch_variance         one thread per patch: max over t of the population variance of
-//                          D[t] over the p x p patch (two compensated passes)
+//                          D[t] over the p x p patch (two compensated passes), and the peak,
+//                          max over t and the patch of D[t]
 //   raw_map                M_raw(x) = max over the edge patches P covering x (score > tau) of
-//                          R(x) / sqrt(score(P)), R(x) = max_t D[t](x); the covering patches
-//                          found arithmetically from the origin lists
+//                          R(x) / sqrt(score(P)), R(x) = max_t D[t](x) when above the pixel
+//                          gate, else 0; the covering patches found arithmetically from the
+//                          origin lists
 //   normalise              v /= peak when peak > 0 (peak from engine::Reduce MaxFloat)
 //   keep                   kept = S > threshold
 //   morph_rows, morph_cols binary dilation (max, outside 0) or erosion (min, outside 1)
@@ -41,6 +43,7 @@
 #define EDGE_VARIANCE_BINDING_DIFFS 0
 #define EDGE_VARIANCE_BINDING_ORIGINS 1  // uint: x origins [columns], then y origins [rows]
 #define EDGE_VARIANCE_BINDING_SCORES 2
+#define EDGE_VARIANCE_BINDING_PEAKS 3
 // raw_map
 #define EDGE_RAW_BINDING_SCORES 0
 #define EDGE_RAW_BINDING_ORIGINS 1
@@ -90,6 +93,7 @@ struct EdgePatchPush {
   uint regular_rows;
   uint diffs;            // T - 1
   float tau;             // edge patches: score > tau (raw_map)
+  float gate;            // R = max_t D_t counts as 0 unless R > gate (raw_map)
 };
 
 struct EdgeNormalisePush {
@@ -117,8 +121,9 @@ SHARED_END
 SHARED_CHECK_SIZE(EdgeBlurPush, 20);
 SHARED_CHECK_SIZE(EdgeDiffPush, 8);
 SHARED_CHECK_SIZE(EdgeCheckPush, 4);
-SHARED_CHECK_SIZE(EdgePatchPush, 40);
+SHARED_CHECK_SIZE(EdgePatchPush, 44);
 SHARED_CHECK_OFFSET(EdgePatchPush, tau, 36);
+SHARED_CHECK_OFFSET(EdgePatchPush, gate, 40);
 SHARED_CHECK_SIZE(EdgeNormalisePush, 4);
 SHARED_CHECK_SIZE(EdgeKeepPush, 8);
 SHARED_CHECK_OFFSET(EdgeKeepPush, threshold, 4);

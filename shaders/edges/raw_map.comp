@@ -1,6 +1,6 @@
 #version 460
 // M_raw before normalisation, without scattering (see edge_shared.h): each pixel takes
-// R = max_t D[t] at itself, finds the patches covering it from the origin lists, [k * stride,
+// R = max_t D[t] at itself (0 unless R > gate, the pixel gate), finds the patches covering it from the origin lists, [k * stride,
 // k * stride + p) on the stride grid plus the border-aligned origin when there is one, and keeps
 // the largest R / sqrt(score) among the edge patches (the quietest covering edge patch wins).
 #extension GL_GOOGLE_include_directive : require
@@ -37,6 +37,7 @@ void main() {
   const uint pixels = pc.width * pc.height;
   float response = 0.0;
   for (uint t = 0; t < pc.diffs; ++t) response = max(response, diffs[t * pixels + index]);
+  if (!(response > pc.gate)) response = 0.0;
   float best = 0.0;
   for (uint r = cy0; r <= cy_end; ++r) {
     if (r > cy1 && r != pc.regular_rows) continue;

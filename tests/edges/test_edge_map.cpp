@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -43,13 +44,20 @@ TEST(EdgeMap, PatchGridCoversTheImage) {
     }
 }
 
-// The map lights up along the swept edge and stays exactly zero in the noise far from it: beyond
-// the blur of E (radius 3), a patch (up to p sqrt 2 across for a tilted edge), the post blur
-// radius (3) and the closing (1). Inside the edge patches the per-pixel refinement keeps the
-// support on the edge: a map constant on patches (the paper's M_raw read literally) would mark
-// the whole band of edge patches, up to a patch width beside the sweep.
+// The map lights up along the swept edge and stays zero in the noise far from it: beyond the blur
+// of E (radius 3), a patch (up to p sqrt 2 across for a tilted edge), the post blur radius (3) and
+// the closing (1). Inside the edge patches the per-pixel refinement keeps the support on the
+// edge: a map constant on patches (the paper's M_raw read literally) would mark the whole band of
+// edge patches, up to a patch width beside the sweep. Otsu and median + k MAD make no edge patch
+// of noise alone here, so M is exactly zero far from the sweep. The default rule caps tau at 3
+// sigmas above the background, measured from its lower side; the max over t skews the
+// background's upper side, and of these 2 % noise maps (sparse: ten events per patch and window
+// pair) 9..10 noise patches of 165 lie above the cap. The pixel gate removes all but a few
+// coincidences of noise events in them: measured 0.2..0.5 % of the far pixels marked and
+// 1.5..3.4 % of the support off the sweep (with pixel_k = 0: 5..10 % and 26..32 %).
 TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
-  for (host::PatchThresholdRule rule : {host::PatchThresholdRule::Otsu, host::PatchThresholdRule::MedianMad})
+  for (host::PatchThresholdRule rule :
+       {host::PatchThresholdRule::OtsuNoiseFloor, host::PatchThresholdRule::Otsu, host::PatchThresholdRule::MedianMad})
     for (double phi : {0.0, std::numbers::pi / 6, std::numbers::pi / 2}) {
       MovingEdge edge;
       edge.phi = phi;
@@ -57,10 +65,11 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
       EdgeMapParams params;
       params.rule = rule;
       const auto r = host::compute_edge_map({edge.width, edge.height}, edge.maps(), params);
-      const std::string what = "phi " + std::to_string(phi) + (rule == host::PatchThresholdRule::Otsu ? " otsu" : " mad");
+      const std::string what = "phi " + std::to_string(phi) + " rule " + std::to_string(int(rule));
       EXPECT_GT(r.edge_patches, 0u) << what;
+      const bool floor_rule = rule == host::PatchThresholdRule::OtsuNoiseFloor;
       double sum_on = 0.0, min_on = 1.0;
-      size_t on = 0, support = 0, support_near = 0;
+      size_t on = 0, support = 0, support_near = 0, far = 0, far_marked = 0;
       for (uint32_t y = 0; y < edge.height; ++y)
         for (uint32_t x = 0; x < edge.width; ++x) {
           const double m = r.map.at(x, y), dist = edge.distance_from_sweep(x, y);
@@ -69,7 +78,11 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
             min_on = std::min(min_on, m);
             ++on;
           }
-          if (dist > 3 + 16 * std::sqrt(2.0) + 3 + 1) { EXPECT_EQ(m, 0.0) << what << " at " << x << "," << y; }
+          if (dist > 3 + 16 * std::sqrt(2.0) + 3 + 1) {
+            ++far;
+            far_marked += m > 0.0 ? 1 : 0;
+            if (!floor_rule) { EXPECT_EQ(m, 0.0) << what << " at " << x << "," << y; }
+          }
           if (r.post.support.at(x, y)) {
             ++support;
             support_near += dist <= 3.0 ? 1 : 0;  // within the blur of E
@@ -78,10 +91,11 @@ TEST(EdgeMap, MovingEdgeLightsUpAndNoiseDoesNot) {
       EXPECT_GT(min_on, 0.2) << what;        // every swept pixel is marked
       EXPECT_GT(sum_on / on, 0.4) << what;   // and strongly on average
       // Measured: every support pixel but one lies within 3 px (patch-constant M_raw: about half).
-      EXPECT_GE(double(support_near), 0.99 * double(support)) << what;
+      EXPECT_GE(double(support_near), (floor_rule ? 0.95 : 0.99) * double(support)) << what;
+      EXPECT_LE(double(far_marked), 0.01 * double(far)) << what;
       // Every edge patch reaches the sweep blurred by G_sigma (radius 3); noise alone makes none.
       for (const auto& patch : r.patches) {
-        if (!patch.edge) continue;
+        if (!patch.edge || floor_rule) continue;
         double nearest = std::numeric_limits<double>::infinity();
         for (uint32_t y = patch.y; y < patch.y + r.patch_size; ++y)
           for (uint32_t x = patch.x; x < patch.x + r.patch_size; ++x) nearest = std::min(nearest, edge.distance_from_sweep(x, y));
@@ -102,6 +116,7 @@ TEST(EdgeMap, PatchThresholdWorksOnLogScores) {
   scores.insert(scores.end(), 2, 1.0);
   scores.insert(scores.end(), 4, 0.0);  // patches without a temporal change take no part
   EdgeMapParams params;
+  params.rule = host::PatchThresholdRule::Otsu;
   EXPECT_NEAR(host::patch_threshold(scores, params), 1e-3, 1e-12);  // geometric midpoint
   EXPECT_NEAR(host::otsu_threshold(scores).value(), 0.505, 1e-12);
   params.rule = host::PatchThresholdRule::MedianMad;
@@ -112,6 +127,137 @@ TEST(EdgeMap, PatchThresholdWorksOnLogScores) {
   // No split: the largest score, which no patch exceeds; no positive score: 0.
   EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.5, 0.5}, params), 0.5);
   EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.0}, params), 0.0);
+}
+
+// Quantiles of N(mean, sigma) at (i + 0.5) / n: a sample with exactly that distribution, without
+// a random generator (bisection on erfc).
+std::vector<double> normal_sample(size_t n, double mean, double sigma) {
+  std::vector<double> out;
+  for (size_t i = 0; i < n; ++i) {
+    const double p = (double(i) + 0.5) / double(n);
+    double lo = -10.0, hi = 10.0;
+    for (int k = 0; k < 100; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+    }
+    out.push_back(mean + sigma * 0.5 * (lo + hi));
+  }
+  return out;
+}
+
+std::vector<double> exp_of(const std::vector<double>& logs) {
+  std::vector<double> out;
+  for (double l : logs) out.push_back(std::exp(l));
+  return out;
+}
+
+// The office case under noise (README): three populations of log C, a tight noise background
+// (70 %), a moderate texture 1.5 nats above it (15 %) and a dense one 4 nats above it (15 %).
+// Otsu alone splits between the two textures and loses the moderate one; the noise floor finds
+// the background's mode and sigma from its lower half and caps tau at 3 sigmas above it, which
+// keeps both textures but the moderate one's lower tail, and no more than 0.2 % of the background.
+TEST(EdgeMap, NoiseFloorRuleKeepsTheMiddlePopulation) {
+  std::vector<double> logs = normal_sample(700, -8.0, 0.25);
+  const std::vector<double> middle = normal_sample(150, -6.5, 0.3), dense = normal_sample(150, -4.0, 0.3);
+  logs.insert(logs.end(), middle.begin(), middle.end());
+  logs.insert(logs.end(), dense.begin(), dense.end());
+  const std::vector<double> scores = exp_of(logs);
+  const host::NoiseFloor floor = host::patch_noise_floor(scores, 3.0);
+  EXPECT_NEAR(floor.mode, -8.0, 0.05);
+  EXPECT_NEAR(floor.spread, 0.25, 0.03);
+  EXPECT_NEAR(std::log(floor.threshold), floor.mode + 3.0 * floor.spread, 1e-12);
+  EdgeMapParams otsu;
+  otsu.rule = host::PatchThresholdRule::Otsu;
+  const double tau_otsu = host::patch_threshold(scores, otsu);
+  EXPECT_GT(std::log(tau_otsu), -6.0);  // between the textures
+  const EdgeMapParams params;           // the default rule
+  EXPECT_EQ(params.rule, host::PatchThresholdRule::OtsuNoiseFloor);
+  const double tau = host::patch_threshold(scores, params);
+  EXPECT_DOUBLE_EQ(tau, floor.threshold);
+  size_t background_kept = 0, middle_kept = 0, dense_kept = 0, middle_otsu = 0;
+  for (size_t i = 0; i < scores.size(); ++i) {
+    (i < 700 ? background_kept : i < 850 ? middle_kept : dense_kept) += scores[i] > tau ? 1 : 0;
+    middle_otsu += i >= 700 && i < 850 && scores[i] > tau_otsu ? 1 : 0;
+  }
+  EXPECT_EQ(dense_kept, 150u);
+  EXPECT_GE(middle_kept, 140u);  // the cap, -7.25, lies 2.5 sigmas below the middle's mean
+  EXPECT_LE(middle_otsu, 10u);
+  EXPECT_LE(background_kept, 2u);  // 0.13 % of a normal lies 3 sigmas above its mean
+  // Scale invariance: C scaled by s^2 scales tau by s^2.
+  std::vector<double> scaled = scores;
+  for (double& c : scaled) c *= 49.0;
+  EXPECT_NEAR(host::patch_threshold(scaled, params), 49.0 * tau, 1e-9 * tau);
+}
+
+// Without a tight background (no sensor noise: weak texture spread over decades) the cap lies
+// above Otsu's split and the rule is Otsu. A few almost empty patches far below the background
+// pull Otsu's split under the background's mode; the rule bounds tau below by the mode.
+TEST(EdgeMap, NoiseFloorRuleIsOtsuWithoutTightBackgroundAndAtLeastTheMode) {
+  std::vector<double> logs = normal_sample(600, -9.0, 1.2);
+  const std::vector<double> edges = normal_sample(200, -4.0, 0.3);
+  logs.insert(logs.end(), edges.begin(), edges.end());
+  EdgeMapParams otsu, params;
+  otsu.rule = host::PatchThresholdRule::Otsu;
+  const std::vector<double> scores = exp_of(logs);
+  EXPECT_DOUBLE_EQ(host::patch_threshold(scores, params), host::patch_threshold(scores, otsu));
+  std::vector<double> outliers = logs;
+  outliers.insert(outliers.end(), 400, -30.0);
+  const std::vector<double> with_outliers = exp_of(outliers);
+  const host::NoiseFloor floor = host::patch_noise_floor(with_outliers, params.noise_k);
+  EXPECT_LT(host::patch_threshold(with_outliers, otsu), std::exp(floor.mode));
+  EXPECT_DOUBLE_EQ(host::patch_threshold(with_outliers, params), std::exp(floor.mode));
+  // Degenerate inputs as for Otsu: no positive score gives 0; one distinct value gives that value.
+  EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.0}, params), 0.0);
+  EXPECT_EQ(host::patch_threshold(std::vector<double>{0.0, 0.5, 0.5}, params), 0.5);
+  EXPECT_EQ(host::patch_noise_floor(std::vector<double>{0.0}, 3.0).threshold, 0.0);
+}
+
+// The pixel gate is the median peak of the quiet background patches, those at or below the mode
+// of log C and not edge patches: here 9 background patches at 1e-4 (peaks 1..9) and 2 above the
+// mode (peaks 100), so the gate is the median of 1..9. Under Otsu with most patches structured the
+// mode lies above tau and the quiet patches are those at or below tau instead.
+TEST(EdgeMap, PixelGateIsTheMedianPeakOfTheQuietBackground) {
+  std::vector<double> scores(9, 1e-4), peaks = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  scores.insert(scores.end(), {1e-2, 1.0, 0.0});
+  peaks.insert(peaks.end(), {100.0, 100.0, 50.0});  // a zero score takes no part, whatever its peak
+  EdgeMapParams params;
+  EXPECT_DOUBLE_EQ(host::pixel_gate(scores, peaks, params), 5.0);
+  params.pixel_k = 2.0;
+  EXPECT_DOUBLE_EQ(host::pixel_gate(scores, peaks, params), 10.0);
+  params.pixel_k = 0.0;
+  EXPECT_EQ(host::pixel_gate(scores, peaks, params), 0.0);
+  EdgeMapParams otsu;
+  otsu.rule = host::PatchThresholdRule::Otsu;
+  // 2 quiet patches (1e-6, peaks 1 and 3) and 9 structured ones at 1: tau splits them, the mode is 0.
+  const std::vector<double> busy_scores = {1e-6, 1e-6, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  const std::vector<double> busy_peaks = {1, 3, 9, 9, 9, 9, 9, 9, 9, 9, 9};
+  EXPECT_DOUBLE_EQ(host::pixel_gate(busy_scores, busy_peaks, otsu), 2.0);
+  EXPECT_EQ(host::pixel_gate(std::vector<double>{0.0}, std::vector<double>{1.0}, otsu), 0.0);
+  EXPECT_THROW(host::pixel_gate(scores, std::vector<double>{1.0}, otsu), std::invalid_argument);
+}
+
+// Pure shot noise (one event of either sign with probability 0.05 per pixel and window, the rate
+// of the bench's noisy level, no edge): patches still cross tau (Otsu splits a single population
+// too, and the cap does not bind), but a noise pixel needs a temporal difference above the peak of
+// a typical quiet patch, which only a coincidence of events reaches. Measured: 2.1 % of the pixels
+// marked, against 51 % without the gate.
+TEST(EdgeMap, PureNoiseYieldsAlmostNoEdges) {
+  const SensorSize size{160, 120};
+  std::vector<std::vector<float>> maps(4, std::vector<float>(size_t{size.width} * size.height, 0.0f));
+  std::mt19937_64 rng(5);
+  std::bernoulli_distribution fires(0.05), positive(0.5);
+  for (auto& m : maps)
+    for (float& v : m)
+      if (fires(rng)) v = positive(rng) ? 0.25f : -0.25f;
+  const auto r = host::compute_edge_map(size, maps);
+  EXPECT_GT(r.pixel_gate, 0.0);
+  const double marked = double(r.post.support.count()) / double(size.width * size.height);
+  EdgeMapParams no_gate;
+  no_gate.pixel_k = 0.0;
+  const auto ungated = host::compute_edge_map(size, maps, no_gate);
+  const double marked_ungated = double(ungated.post.support.count()) / double(size.width * size.height);
+  EXPECT_LT(marked, 0.03);
+  EXPECT_GT(marked_ungated, 0.3);
 }
 
 // A faint edge (a tenth of the contrast, so a hundredth of the variance) beside a strong one in

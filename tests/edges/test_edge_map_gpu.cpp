@@ -74,6 +74,7 @@ class EdgeMapGpu : public GpuTest {
     EXPECT_EQ(gpu.patch_columns, ref.patch_columns);
     EXPECT_EQ(gpu.patch_rows, ref.patch_rows);
     EXPECT_NEAR(gpu.tau, ref.tau, 1e-4 * std::fabs(ref.tau) + 1e-12);
+    EXPECT_NEAR(gpu.pixel_gate, ref.pixel_gate, 1e-4 * ref.pixel_gate + 1e-12);
     EXPECT_EQ(gpu.edge_patches, ref.edge_patches);
     EXPECT_EQ(gpu.patches.size(), ref.patches.size());
     size_t bad = 0;
@@ -82,6 +83,7 @@ class EdgeMapGpu : public GpuTest {
       const host::EdgePatch& c = ref.patches[i];
       const bool ok = g.x == c.x && g.y == c.y && g.edge == c.edge &&
                       std::fabs(g.score - c.score) <= 1e-4 * std::fabs(c.score) + 1e-7 &&
+                      std::fabs(g.peak - c.peak) <= 1e-5 * c.peak + 1e-7 &&
                       double(run.device_scores[i]) == g.score;
       if (!ok && bad++ < 5)
         ADD_FAILURE() << "patch " << i << " (" << c.x << ", " << c.y << "): GPU " << g.score << " edge " << g.edge
@@ -155,6 +157,12 @@ INSTANTIATE_TEST_SUITE_P(
                       EdgeCase{"edge23_346x260_p16", 346, 260, 16, 4, 0.5, PatchThresholdRule::Otsu, true, 2.3, 4},
                       EdgeCase{"edge08_61x47_p8_mad_T4", 61, 47, 8, 4, 0.5, PatchThresholdRule::MedianMad, true, 0.8, 5},
                       EdgeCase{"sparse_100x80_p8", 100, 80, 8, 4, 0.5, PatchThresholdRule::Otsu, false, 0.0, 6},
+                      EdgeCase{"edge0_128x96_p16_floor", 128, 96, 16, 4, 0.5, PatchThresholdRule::OtsuNoiseFloor, true,
+                               0.0, 8},
+                      EdgeCase{"edge23_346x260_p16_floor", 346, 260, 16, 4, 0.5, PatchThresholdRule::OtsuNoiseFloor,
+                               true, 2.3, 9},
+                      EdgeCase{"sparse_100x80_p8_floor", 100, 80, 8, 4, 0.5, PatchThresholdRule::OtsuNoiseFloor, false,
+                               0.0, 10},
                       EdgeCase{"sparse_61x47_p16_rho0_mad_T2", 61, 47, 16, 2, 0.0, PatchThresholdRule::MedianMad, false,
                                0.0, 7}),
     [](const ::testing::TestParamInfo<EdgeCase>& param_info) { return param_info.param.name; });
@@ -227,6 +235,8 @@ TEST_F(EdgeMapGpu, RejectsBadParametersLikeTheReference) {
   bad([](EdgeMapParams& p) { p.sigma = -1.0; });
   bad([](EdgeMapParams& p) { p.sigma_post = std::numeric_limits<double>::quiet_NaN(); });
   bad([](EdgeMapParams& p) { p.mad_k = std::numeric_limits<double>::infinity(); });
+  bad([](EdgeMapParams& p) { p.noise_k = -1.0; });
+  bad([](EdgeMapParams& p) { p.pixel_k = std::numeric_limits<double>::quiet_NaN(); });
   EXPECT_THROW((void)host::EdgeMapBuffers(context(), {0, 30}, {}), std::invalid_argument);
 
   // An input range that is not exactly T maps.

@@ -74,6 +74,23 @@ TEST(EdgeImageOps, MedianAndMad) {
   EXPECT_THROW(host::median(std::vector<double>{}), std::invalid_argument);
 }
 
+// Half-sample mode: {1, 2, 2.1, 2.2, 9, 10}: keep 3 of 6 with the smallest range (2, 2.1, 2.2),
+// then of three the pair with the smaller gap (equal gaps: the middle value). The two far values
+// do not move it, where they pull the mean to 4.4 and the median to 2.15.
+TEST(EdgeImageOps, HalfSampleMode) {
+  EXPECT_NEAR(host::half_sample_mode(std::vector<double>{10.0, 2.1, 1.0, 9.0, 2.2, 2.0}), 2.1, 1e-12);
+  EXPECT_DOUBLE_EQ(host::half_sample_mode(std::vector<double>{5.0, 1.0, 1.5}), 1.25);
+  EXPECT_DOUBLE_EQ(host::half_sample_mode(std::vector<double>{3.0, 1.0}), 2.0);
+  EXPECT_DOUBLE_EQ(host::half_sample_mode(std::vector<double>{7.0}), 7.0);
+  // A cluster of 60 % of the values peaked at 0 (density growing towards it) and a wide spread of
+  // 40 % above it: the mode stays at the peak, the median moves to 0.63.
+  std::vector<double> v;
+  for (int i = -30; i < 30; ++i) v.push_back(0.5 * (i < 0 ? -1.0 : 1.0) * (i / 30.0) * (i / 30.0));
+  for (int i = 0; i < 40; ++i) v.push_back(1.0 + 0.25 * i);
+  EXPECT_NEAR(host::half_sample_mode(v), 0.0, 0.02);
+  EXPECT_THROW(host::half_sample_mode(std::vector<double>{}), std::invalid_argument);
+}
+
 // A row kept more than the closing radius away from the border: closing, like OpenCV's, joins a
 // line ending within r of the border to it (outside counts as foreground for the erosion).
 BinaryMask row_with_gap(uint32_t gap_begin, uint32_t gap_end) {

@@ -31,7 +31,9 @@ TEST(Config, DefaultsAreValidAndReadBack) {
   // The mirrored module parameters carry the values over.
   const host::EdgeMapParams e = edge_map_params(defaults);
   EXPECT_EQ(e.patch_size, defaults.edges.patch_size);
-  EXPECT_EQ(e.rule, host::PatchThresholdRule::Otsu);
+  EXPECT_EQ(e.rule, host::PatchThresholdRule::OtsuNoiseFloor);
+  EXPECT_EQ(e.noise_k, defaults.edges.noise_k);
+  EXPECT_EQ(e.pixel_k, defaults.edges.pixel_k);
   const host::EdgeInitParams i = edge_init_params(defaults);
   EXPECT_EQ(i.total, defaults.init.gaussians);
   EXPECT_DOUBLE_EQ(i.edge_ratio, defaults.init.r_edge);
@@ -157,7 +159,7 @@ TEST(Config, EveryKeyIsDocumented) {
        {"chunk.duration", "window.mode", "window.dt_min", "window.dt_max", "window.events_min", "window.events_max",
         "window.per_iteration", "init.mode", "init.chunks", "init.iterations", "init.gaussians", "init.r_edge",
         "init.depth_min", "init.depth_max", "init.random_extent", "edges.windows", "edges.patch_size", "edges.overlap",
-        "edges.sigma", "edges.rule", "edges.mad_k", "edges.sigma_post", "edges.closing_radius", "loss.edge_weighted",
+        "edges.sigma", "edges.rule", "edges.mad_k", "edges.noise_k", "edges.pixel_k", "edges.sigma_post", "edges.closing_radius", "loss.edge_weighted",
         "loss.beta", "loss.lambda", "loss.log", "loss.border", "loss.alpha_threshold", "tracking.iterations",
         "tracking.lr_pose", "tracking.constant_velocity", "mapping.window_chunks", "mapping.every",
         "mapping.iterations", "mapping.global_every", "mapping.global_iterations", "mapping.final_iterations",
