@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <Eigen/Geometry>
+#include <fmt/format.h>
 
 #include <filesystem>
 #include <fstream>
@@ -79,6 +81,92 @@ TEST(CliRun, SameSeedSameDeviceGivesTheSameResult) {
   }
   EXPECT_EQ(read_text(dir / "a/trajectory.txt"), read_text(dir / "b/trajectory.txt"));
   EXPECT_EQ(read_text(dir / "a/gaussians.ply"), read_text(dir / "b/gaussians.ply"));
+}
+
+// The tiny dataset as another layout would hold it: its events, a TUM-VIE calibration JSON (pinhole,
+// camera 2 = the left event camera; the image size comes from it) and the ground truth as Replica's
+// traj.txt (row-major 4x4 camera-to-world a line) with poses_ts.txt.
+fs::path replica_layout_copy(TempDir& dir) {
+  const fs::path data = tiny_dataset(), out = dir / "layout";
+  fs::create_directories(out);
+  fs::copy_file(data / "events.txt", out / "events.txt");
+  std::ofstream traj(out / "traj.txt"), times(out / "poses_ts.txt");
+  std::istringstream gt(read_text(data / "groundtruth.txt"));
+  for (std::string line; std::getline(gt, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream f(line);
+    double t, x, y, z, qx, qy, qz, qw;
+    f >> t >> x >> y >> z >> qx >> qy >> qz >> qw;
+    const Eigen::Matrix3d R = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+    const double row[16] = {R(0, 0), R(0, 1), R(0, 2), x, R(1, 0), R(1, 1), R(1, 2), y,
+                            R(2, 0), R(2, 1), R(2, 2), z, 0, 0, 0, 1};
+    for (int k = 0; k < 16; ++k) traj << (k ? " " : "") << fmt::format("{:.9g}", row[k]);
+    traj << "\n";
+    times << fmt::format("{:.9f}\n", t);
+  }
+  std::string cameras;
+  for (int i = 0; i < 4; ++i)
+    cameras += std::string(i ? ", " : "") +
+               "{\"camera_type\": \"pinhole\", \"intrinsics\": {\"fx\": 130, \"fy\": 130, \"cx\": 79.5, \"cy\": 59.5}}";
+  dir.write("layout/calibration.json",
+            "{\"value0\": {\"T_imu_cam\": [{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, \"qz\": 0, \"qw\": 1}, "
+            "{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, \"qz\": 0, \"qw\": 1}, "
+            "{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, \"qz\": 0, \"qw\": 1}, "
+            "{\"px\": 0, \"py\": 0, \"pz\": 0, \"qx\": 0, \"qy\": 0, \"qz\": 0, \"qw\": 1}], "
+            "\"intrinsics\": [" + cameras + "], \"resolution\": [[160, 120], [160, 120], [160, 120], [160, 120]]}}\n");
+  return out;
+}
+
+TEST(CliRun, ReadsATumVieCalibrationAndReplicaGroundTruth) {
+  TempDir dir;
+  const fs::path data = replica_layout_copy(dir);
+  const std::string calib = " --calib " + (data / "calibration.json").string();
+  const CliResult r = run_cli("run --data " + data.string() + " --out " + (dir / "run").string() + calib + kQuick);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  EXPECT_GE(m["ate"]["se3"]["matched"].get<int>(), 5);  // traj.txt found beside the events and read
+  // The same ground truth through the TUM-VIE mocap path (IMU = camera here, microseconds).
+  {
+    std::ofstream mocap(data / "mocap.txt");
+    std::istringstream gt(read_text(tiny_dataset() / "groundtruth.txt"));
+    for (std::string line; std::getline(gt, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream f(line);
+      double t;
+      f >> t;
+      std::string rest;
+      std::getline(f, rest);
+      mocap << fmt::format("{:.0f}", t * 1e6) << rest << "\n";
+    }
+  }
+  const CliResult mocap = run_cli("run --data " + data.string() + " --out " + (dir / "mocap").string() + calib +
+                                  " --groundtruth " + (data / "mocap.txt").string() +
+                                  " --groundtruth-format tumvie-mocap" + kQuick);
+  ASSERT_EQ(mocap.exit_code, 0) << mocap.output;
+  const nlohmann::json mm = nlohmann::json::parse(read_text(dir / "mocap/metrics.json"));
+  EXPECT_EQ(mm["ate"]["se3"]["matched"], m["ate"]["se3"]["matched"]);
+  EXPECT_NEAR(mm["ate"]["se3"]["rmse"].get<double>(), m["ate"]["se3"]["rmse"].get<double>(), 1e-6);
+
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {calib + " --width 100 --height 100", "calibration.json"},
+      {" --groundtruth-format tumvie-mocap --groundtruth " + (data / "traj.txt").string() + " --calib " +
+           (tiny_dataset() / "calib.txt").string() + " --width 160 --height 120",
+       "calibration JSON"},
+      {calib + " --groundtruth-format bogus", "groundtruth-format"},
+      {calib + " --groundtruth " + (dir / "nothing.txt").string(), "nothing.txt"},
+  };
+  for (const Case& c : cases) {
+    const CliResult bad = run_cli("run --data " + data.string() + " --out " + (dir / "bad").string() + c.args + kQuick);
+    EXPECT_NE(bad.exit_code, 0) << c.args;
+    EXPECT_TRUE(has(bad.output, c.expect)) << c.args << ": " << bad.output;
+  }
+  fs::remove(data / "poses_ts.txt");
+  const CliResult no_times = run_cli("run --data " + data.string() + " --out " + (dir / "bad2").string() + calib + kQuick);
+  EXPECT_NE(no_times.exit_code, 0);
+  EXPECT_TRUE(has(no_times.output, "poses_ts.txt")) << no_times.output;
 }
 
 TEST(CliRun, TinyRoomRegression) {
