@@ -30,18 +30,10 @@ TEST(SceneInit, ToParamsCopiesEveryFieldOfEveryGaussian) {
   for (int i = 0; i < 3; ++i) {
     const float b = 10.0f * float(i);
     const shared::GaussianParams& g = params[i];
-    EXPECT_EQ(g.mean_x, b + 1);
-    EXPECT_EQ(g.mean_y, b + 2);
-    EXPECT_EQ(g.mean_z, b + 3);
-    EXPECT_EQ(g.log_scale_x, b + 4);
-    EXPECT_EQ(g.log_scale_y, b + 5);
-    EXPECT_EQ(g.log_scale_z, b + 6);
-    EXPECT_EQ(g.rot_w, b + 7);
-    EXPECT_EQ(g.rot_x, b + 8);
-    EXPECT_EQ(g.rot_y, b + 9);
-    EXPECT_EQ(g.rot_z, b + 10);
-    EXPECT_EQ(g.opacity_logit, b + 11);
-    EXPECT_EQ(g.f_dc, b + 12);
+    // The GPU layout's 12 floats in order: mean, log-scale, quaternion (w first), opacity, f_dc.
+    const float fields[12] = {g.mean_x, g.mean_y, g.mean_z, g.log_scale_x, g.log_scale_y, g.log_scale_z,
+                              g.rot_w,  g.rot_x,  g.rot_y,  g.rot_z,       g.opacity_logit, g.f_dc};
+    for (int k = 0; k < 12; ++k) EXPECT_EQ(fields[k], b + float(k + 1)) << "Gaussian " << i << ", field " << k;
   }
   EXPECT_TRUE(to_params(host::GaussianInit{}).empty());
 }

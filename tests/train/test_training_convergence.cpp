@@ -113,6 +113,16 @@ TEST_F(GpuTest, TrainingFitsAPerturbedSceneToItsEventMapsWithFixedPoses) {
   EXPECT_TRUE(estimate.knot(1).isApprox(gt_end(), 1e-12));  // the poses were not touched
 }
 
+// A pose-only step on knot 1 (the scene fixed), as tracking runs it.
+host::TrainingStepSettings pose_only_settings() {
+  host::TrainingStepSettings settings;
+  settings.background = 0.1f;
+  settings.loss.beta = 0.0f;
+  settings.update_gaussians = false;
+  settings.first_knot = settings.last_knot = 1;
+  return settings;
+}
+
 TEST_F(GpuTest, TrainingRecoversAPosePerturbedByFiveDegreesAndFiveCentimetres) {
   std::mt19937 rng(12);
   const auto gt_trajectory = trajectory(gt_start(), gt_end());
@@ -141,12 +151,8 @@ TEST_F(GpuTest, TrainingRecoversAPosePerturbedByFiveDegreesAndFiveCentimetres) {
   host::SplatTrainer trainer(context(), pipelines(), camera(), uint32_t(gt.size()));
   trainer.model().upload(gt);
   host::PoseAdam pose_adam;
-  host::TrainingStepSettings settings;
-  settings.background = 0.1f;
-  settings.loss.beta = 0.0f;
+  host::TrainingStepSettings settings = pose_only_settings();
   settings.loss.lambda = 0.2f;
-  settings.update_gaussians = false;
-  settings.first_knot = settings.last_knot = 1;
   const int iterations = 400;
   for (int it = 0; it < iterations; ++it) {
     // Full rate for half the run, then an exponential decay that settles Adam's jitter.
@@ -177,11 +183,7 @@ TEST_F(GpuTest, APosePriorPullsTheKnotToItsMean) {
   host::SplatTrainer trainer(context(), pipelines(), camera(), uint32_t(gt.size()));
   trainer.model().upload(gt);
   host::PoseAdam pose_adam;
-  host::TrainingStepSettings settings;
-  settings.background = 0.1f;
-  settings.loss.beta = 0.0f;
-  settings.update_gaussians = false;
-  settings.first_knot = settings.last_knot = 1;
+  host::TrainingStepSettings settings = pose_only_settings();
   host::Vector6d precision;
   precision << 1e6, 2e6, 3e6, 4e6, 5e6, 6e6;
   settings.pose_priors.push_back({1, prior_mean, precision});
