@@ -28,6 +28,11 @@ per_iteration = 2
 chunks = 3
 iterations = 300
 gaussians = 2000
+# The rooms are 6 m boxes seen from about 1.5 m inside a wall: the depths the camera sees lie in
+# 2.5-6 m. Events fix no metric scale, so this prior sets it (README, "Reconstruction": with the
+# generic 0.5-6 the map starts 4x too close and the tracked motion shrinks with it).
+depth_min = 2.5
+depth_max = 6.0
 # Edge Gaussians start with random contrast, the rest a uniform grey on a grey background, so
 # that only edges make events before anything is learnt.
 f_dc_spread = 1.0
@@ -42,6 +47,9 @@ border = 8
 iterations = 25
 # The camera moves ~4 cm per chunk: IncEventGS's 1e-4 per step could not follow.
 lr_pose = 1e-3
+# A sideways step and a pan move this low-parallax view alike within one chunk; the prior keeps
+# the tracked knot near constant velocity where the events cannot tell them apart (README).
+prior_weight = 0.01
 
 [mapping]
 window_chunks = 6
