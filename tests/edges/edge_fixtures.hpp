@@ -55,6 +55,15 @@ struct MovingEdge {
 };
 
 // An edge map with 1 on pixels within half a pixel of the segment a -> b and 0 elsewhere.
+// The event maps of two moving edges seen together (their maps summed, window by window).
+inline std::vector<std::vector<float>> superposed_maps(const MovingEdge& a, const MovingEdge& b) {
+  auto maps = a.maps();
+  const auto other = b.maps();
+  for (size_t t = 0; t < maps.size(); ++t)
+    for (size_t i = 0; i < maps[t].size(); ++i) maps[t][i] += other[t][i];
+  return maps;
+}
+
 inline void draw_segment(host::ScalarMap& map, Eigen::Vector2d a, Eigen::Vector2d b) {
   const Eigen::Vector2d d = b - a;
   for (uint32_t y = 0; y < map.height; ++y)

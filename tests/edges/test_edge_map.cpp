@@ -271,10 +271,7 @@ TEST(EdgeMap, FaintEdgeBesideAStrongOneIsFound) {
   faint.c0 = 90.0;
   faint.contrast = 0.2;
   faint.noise = 0.02;
-  auto maps = strong.maps();
-  const auto faint_maps = faint.maps();
-  for (size_t t = 0; t < maps.size(); ++t)
-    for (size_t i = 0; i < maps[t].size(); ++i) maps[t][i] += faint_maps[t][i];
+  const auto maps = superposed_maps(strong, faint);
   const auto r = host::compute_edge_map({strong.width, strong.height}, maps);
   double min_faint = 1.0, min_strong = 1.0;
   for (uint32_t y = 0; y < strong.height; ++y)

@@ -197,10 +197,7 @@ TEST_F(EdgeMapGpu, FaintBesideStrongEdgeMatchesReference) {
   faint.phi = 0.4;
   faint.contrast = 0.2;
   faint.noise = 0.03;
-  auto maps = strong.maps();
-  const auto faint_maps = faint.maps();
-  for (size_t t = 0; t < maps.size(); ++t)
-    for (size_t i = 0; i < maps[t].size(); ++i) maps[t][i] += faint_maps[t][i];
+  const auto maps = superposed_maps(strong, faint);
   const host::EdgeMapResult ref = compare({strong.width, strong.height}, maps, {});
   EXPECT_GT(ref.edge_patches, 0u);
 }
