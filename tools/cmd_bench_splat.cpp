@@ -32,6 +32,7 @@ struct BenchSplatOptions {
   std::vector<std::string> workloads{"346x260x20000", "768x480x100000"};
   int repeats = 7;
   std::string accumulation = "entry-slots";
+  std::string subgroup_sums = "butterfly";
   DeviceOptions device;
 };
 
@@ -49,6 +50,12 @@ host::GradientAccumulation parse_accumulation(const engine::Context& context, co
   if (name == "entry-slots") return host::GradientAccumulation::EntrySlots;
   if (name == "atomic") return host::atomic_accumulation(context);
   throw CLI::ValidationError("--accumulation", "expected entry-slots or atomic, got '" + name + "'");
+}
+
+host::SubgroupSums parse_subgroup_sums(const std::string& name) {
+  if (name == "butterfly") return host::SubgroupSums::Butterfly;
+  if (name == "per-component") return host::SubgroupSums::PerComponent;
+  throw CLI::ValidationError("--subgroup-sums", "expected butterfly or per-component, got '" + name + "'");
 }
 
 struct PassTimes {
@@ -73,7 +80,8 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   const host::PinholeCamera camera{bc.fx, bc.fy, bc.cx, bc.cy, bc.width, bc.height};
   const auto scene = bench_scene(w.gaussians, bc, 1);
 
-  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1);
+  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1,
+                            parse_subgroup_sums(o.subgroup_sums));
   trainer.model().upload(scene);
 
   // The target event map: this scene seen from the window's end poses, slightly perturbed so that
@@ -107,7 +115,8 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   settings.pose_learning_rate = 0.0;  // timing only: keep the workload fixed
   const host::TrainingWindow window{engine::BufferRange(events_buffer), engine::BufferRange(edges_buffer), 0.0, 1.0};
 
-  fmt::print("\n{}x{}, {} Gaussians ({} accumulation):\n", w.width, w.height, w.gaussians, o.accumulation);
+  fmt::print("\n{}x{}, {} Gaussians ({} accumulation, {} subgroup sums):\n", w.width, w.height, w.gaussians,
+             o.accumulation, o.subgroup_sums);
   fmt::print("| {:<34} | {:>10} |\n", "", "ms");
   fmt::print("|{:-<36}|{:->12}|\n", "", "");
 
@@ -164,6 +173,10 @@ void register_bench_splat(CLI::App& bench) {
   command->add_option("--workload", o->workloads, "WIDTHxHEIGHTxGAUSSIANS, repeatable")->capture_default_str();
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 100));
   command->add_option("--accumulation", o->accumulation, "Backward accumulation: entry-slots or atomic")
+      ->capture_default_str();
+  command
+      ->add_option("--subgroup-sums", o->subgroup_sums,
+                   "How the backward sums gradient components over a subgroup: butterfly or per-component")
       ->capture_default_str();
   add_device_options(*command, o->device);
   command->callback([o] { bench_splat(*o); });

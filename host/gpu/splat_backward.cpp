@@ -42,8 +42,10 @@ GradientAccumulation checked(const engine::Context& context, GradientAccumulatio
   return accumulation;
 }
 
-std::array<engine::SpecConstant, 1> subgroup_constants(const engine::Context& context) {
-  return {engine::SpecConstant{0, SPLAT_TILE_PIXELS / context.info().subgroup_size}};
+std::array<engine::SpecConstant, 2> rasterize_constants(const engine::Context& context, SubgroupSums sums) {
+  return {engine::SpecConstant{0, SPLAT_TILE_PIXELS / context.info().subgroup_size},
+          engine::SpecConstant{1, sums == SubgroupSums::Butterfly ? uint32_t{SPLAT_SUBGROUP_SUMS_BUTTERFLY}
+                                                                   : uint32_t{SPLAT_SUBGROUP_SUMS_PER_COMPONENT}}};
 }
 
 std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation accumulation) {
@@ -68,12 +70,12 @@ const char* to_string(GradientAccumulation accumulation) {
 }
 
 SplatBackward::SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
-                             GradientAccumulation accumulation)
+                             GradientAccumulation accumulation, SubgroupSums sums)
     : context_(context),
       max_gaussians_(max_gaussians),
       accumulation_(checked(context, accumulation)),
       rasterize_backward_(cache.get({rasterize_backward_shader(accumulation), 7, sizeof(shared::SplatBackwardPush)},
-                                    subgroup_constants(context))),
+                                    rasterize_constants(context, sums))),
       project_backward_(cache.get({"splat/project_backward", 7, sizeof(shared::SplatBackwardPush)},
                                   accumulation_constants(accumulation))),
       pose_reduce_(cache.get({"splat/pose_reduce", 2, sizeof(shared::PoseReducePush)})),

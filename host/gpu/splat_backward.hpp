@@ -25,6 +25,12 @@ enum class GradientAccumulation {
   // The same accumulators through a compare-and-swap loop, for devices without float atomics.
   CompareAndSwap,
 };
+// How the rasteriser's VJP sums each entry's gradient components over a subgroup: a butterfly
+// that yields all 8 sums with 7 shuffles (the default; used where subgroups have >= 8 lanes), or
+// one reduction per component (every device; 2-2.5x slower on lavapipe). Results agree to float
+// rounding; each is deterministic.
+enum class SubgroupSums { Butterfly, PerComponent };
+
 // FloatAtomics where the device has them, CompareAndSwap otherwise.
 GradientAccumulation atomic_accumulation(const engine::Context& context);
 const char* to_string(GradientAccumulation accumulation);
@@ -39,7 +45,8 @@ struct SplatBackwardTargets {
 class SplatBackward {
  public:
   SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
-                GradientAccumulation accumulation = GradientAccumulation::EntrySlots);
+                GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
+                SubgroupSums sums = SubgroupSums::Butterfly);
 
   GradientAccumulation accumulation() const noexcept { return accumulation_; }
 

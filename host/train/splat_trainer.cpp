@@ -19,10 +19,11 @@ VkDeviceSize pose_offset_bytes(uint32_t max_windows) { return VkDeviceSize{max_w
 }  // namespace
 
 SplatTrainer::SplatTrainer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
-                           uint32_t capacity, GradientAccumulation accumulation, uint32_t max_windows)
+                           uint32_t capacity, GradientAccumulation accumulation, uint32_t max_windows,
+                           SubgroupSums sums)
     : context_(context),
       renderer_(context, cache, camera, capacity),
-      backward_(context, cache, capacity, accumulation),
+      backward_(context, cache, capacity, accumulation, sums),
       loss_(context, cache, camera.width, camera.height),
       model_(context, capacity),
       adam_(cache),

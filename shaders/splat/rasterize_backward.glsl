@@ -11,6 +11,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_shuffle : require
 #ifdef SPLAT_ACCUMULATE_ATOMIC
 #extension GL_EXT_shader_atomic_float : require
 #endif
@@ -20,6 +21,8 @@
 layout(local_size_x = SPLAT_TILE, local_size_y = SPLAT_TILE) in;
 // Subgroups per workgroup (256 / subgroup size), sizing the partial sums in shared memory.
 layout(constant_id = 0) const uint MAX_SUBGROUPS = 32;
+// SPLAT_SUBGROUP_SUMS_*: the butterfly where the subgroup has at least 8 lanes, unless forced off.
+layout(constant_id = 1) const uint SUBGROUP_SUMS = SPLAT_SUBGROUP_SUMS_BUTTERFLY;
 
 layout(std430, binding = SPLAT_RBWD_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RBWD_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
@@ -55,6 +58,25 @@ void store(uint target, uint component, float value) {
     expected = seen;
   }
 #endif
+}
+
+// The subgroup's sums of the 8 gradient components at once, lane c (c < 8) receiving component c:
+// a butterfly over lane bits 4, 2, 1 in which each lane keeps the half of its values whose
+// component index matches its own bit and hands the other half to its partner (7 shuffles for the
+// 8 sums, where 8 separate reductions take 8 log2(size)), then plain butterflies over the higher
+// lane bits. The order of additions is fixed: the result does not depend on scheduling.
+float subgroup_transpose_sum(float v[SPLAT_GRAD2D_FLOATS]) {
+  const uint lane = gl_SubgroupInvocationID;
+  float half_sums[4], quarter_sums[2];
+  const bool high4 = (lane & 4u) != 0u, high2 = (lane & 2u) != 0u, high1 = (lane & 1u) != 0u;
+  for (uint c = 0; c < 4; ++c)
+    half_sums[c] = (high4 ? v[c + 4] : v[c]) + subgroupShuffleXor(high4 ? v[c] : v[c + 4], 4u);
+  for (uint c = 0; c < 2; ++c)
+    quarter_sums[c] = (high2 ? half_sums[c + 2] : half_sums[c]) +
+                      subgroupShuffleXor(high2 ? half_sums[c] : half_sums[c + 2], 2u);
+  float sum = (high1 ? quarter_sums[1] : quarter_sums[0]) + subgroupShuffleXor(high1 ? quarter_sums[0] : quarter_sums[1], 1u);
+  for (uint stride = 8u; stride < gl_SubgroupSize; stride *= 2u) sum += subgroupShuffleXor(sum, stride);
+  return sum;
 }
 
 void main() {
@@ -136,10 +158,15 @@ void main() {
             }
           }
         }
-        for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
-          const float sum = subgroupAdd(grad[c]);
-          if (subgroupElect())
-            s_partial[(gl_SubgroupID * SPLAT_BACKWARD_CHUNK + j) * SPLAT_GRAD2D_FLOATS + c] = sum;
+        const uint partial = (gl_SubgroupID * SPLAT_BACKWARD_CHUNK + j) * SPLAT_GRAD2D_FLOATS;
+        if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) {
+          const float sum = subgroup_transpose_sum(grad);
+          if (gl_SubgroupInvocationID < SPLAT_GRAD2D_FLOATS) s_partial[partial + gl_SubgroupInvocationID] = sum;
+        } else {
+          for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
+            const float sum = subgroupAdd(grad[c]);
+            if (subgroupElect()) s_partial[partial + c] = sum;
+          }
         }
       }
       barrier();

@@ -35,6 +35,11 @@
 // The rasteriser's VJP reduces this many consecutive entries between two workgroup barriers.
 #define SPLAT_BACKWARD_CHUNK 8
 
+// How rasterize_backward sums an entry's 8 gradient components over a subgroup (spec constant 1):
+// one butterfly that leaves component c in lane c (needs >= 8 lanes), or one reduction per component.
+#define SPLAT_SUBGROUP_SUMS_BUTTERFLY 0
+#define SPLAT_SUBGROUP_SUMS_PER_COMPONENT 1
+
 // Which 2D-gradient accumulation the projection VJP reads (spec constant 0 of project_backward).
 #define SPLAT_ACCUMULATE_ENTRY_SLOTS 0
 #define SPLAT_ACCUMULATE_PER_GAUSSIAN 1

@@ -24,6 +24,7 @@ struct BackwardCase {
   int count;
   host::GradientAccumulation accumulation;
   bool hard = false;
+  host::SubgroupSums sums = host::SubgroupSums::Butterfly;
 };
 
 // random_scene plus opaque stacks and border-straddling Gaussians.
@@ -64,10 +65,11 @@ struct GpuGradients {
 class SplatBackwardRun {
  public:
   SplatBackwardRun(engine::Context& context, engine::PipelineCache& cache, const reference::Camera& camera,
-                   uint32_t count, host::GradientAccumulation accumulation)
+                   uint32_t count, host::GradientAccumulation accumulation,
+                   host::SubgroupSums sums = host::SubgroupSums::Butterfly)
       : context_(context),
         renderer_(context, cache, gpu_camera(camera), count),
-        backward_(context, cache, count, accumulation),
+        backward_(context, cache, count, accumulation, sums),
         gaussians_(engine::device_buffer<shared::GaussianParams>(context, count, "test gaussians")),
         param_gradients_(engine::device_buffer<shared::GaussianParams>(context, count, "test param gradients")),
         mean2d_(engine::device_buffer<float>(context, 2 * size_t{count}, "test mean2d gradients")),
@@ -176,7 +178,7 @@ TEST_P(SplatBackwardTest, MatchesTheDoublePrecisionReference) {
     EXPECT_GT(forward.stopped_early.sum(), 0) << "the hard scene should stop some pixels early";
   }
 
-  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation);
+  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.sums);
   const GpuGradients got = run.run(to_gpu(scene), T_cw, float(background), upstream);
 
   std::array<double, 12> scale{};
@@ -210,13 +212,19 @@ INSTANTIATE_TEST_SUITE_P(
                       BackwardCase{7, 70, 50, 150, host::GradientAccumulation::CompareAndSwap},
                       BackwardCase{8, 50, 40, 120, host::GradientAccumulation::EntrySlots, true},
                       BackwardCase{9, 33, 47, 80, host::GradientAccumulation::CompareAndSwap, true},
-                      BackwardCase{10, 64, 48, 200, host::GradientAccumulation::FloatAtomics, true}),
+                      BackwardCase{10, 64, 48, 200, host::GradientAccumulation::FloatAtomics, true},
+                      // The per-component subgroup sums that devices with fewer than 8 lanes use.
+                      BackwardCase{11, 70, 50, 150, host::GradientAccumulation::EntrySlots, false,
+                                   host::SubgroupSums::PerComponent},
+                      BackwardCase{12, 50, 40, 120, host::GradientAccumulation::CompareAndSwap, true,
+                                   host::SubgroupSums::PerComponent}),
     [](const ::testing::TestParamInfo<BackwardCase>& test) {
       std::string mode = host::to_string(test.param.accumulation);
       std::replace(mode.begin(), mode.end(), '-', '_');
       return "seed" + std::to_string(test.param.seed) + "_" + std::to_string(test.param.width) + "x" +
              std::to_string(test.param.height) + "_n" + std::to_string(test.param.count) + "_" + mode +
-             (test.param.hard ? "_hard" : "");
+             (test.param.hard ? "_hard" : "") +
+             (test.param.sums == host::SubgroupSums::PerComponent ? "_per_component_sums" : "");
     });
 
 TEST_F(GpuTest, SplatBackwardAddsToTheGradientBufferAndIsBitReproducible) {
