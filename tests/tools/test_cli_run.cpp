@@ -3,6 +3,8 @@
 
 #include "tests/temp_dir.hpp"
 #include "tests/tools/cli_run.hpp"
+#include "host/geometry/se3.hpp"
+#include "host/geometry/trajectory.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -167,6 +169,27 @@ TEST(CliRun, ReadsATumVieCalibrationAndReplicaGroundTruth) {
   const CliResult no_times = run_cli("run --data " + data.string() + " --out " + (dir / "bad2").string() + calib + kQuick);
   EXPECT_NE(no_times.exit_code, 0);
   EXPECT_TRUE(has(no_times.output, "poses_ts.txt")) << no_times.output;
+}
+
+// init.constant_velocity: the initial knots move as one twist, knot k = Exp(k xi) T_0 for chunks
+// of equal length, so every initial knot-to-knot motion is the same (and not the identity the
+// knots start from). Mapping is off so that nothing moves the initial knots afterwards.
+TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set init.constant_velocity=true --set mapping.iterations=0"
+                              " --set mapping.final_iterations=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
+  ASSERT_GE(trajectory.size(), 4u);  // knot 0 and the three initial chunks' knots
+  auto world_to_camera = [&](size_t k) { return trajectory[k].T_world_camera.inverse(Eigen::Isometry); };
+  auto step = [&](size_t k) { return world_to_camera(k) * world_to_camera(k - 1).inverse(Eigen::Isometry); };
+  const host::Vector6d first = host::se3_log(step(1));
+  EXPECT_GT(first.norm(), 1e-5) << "the shared velocity never moved";
+  for (size_t k = 2; k <= 3; ++k) {
+    // The file's 9 significant digits bound the agreement.
+    EXPECT_LT((host::se3_log(step(k)) - first).norm(), 1e-6 + 1e-4 * first.norm()) << "knot " << k;
+  }
 }
 
 TEST(CliRun, TinyRoomRegression) {
