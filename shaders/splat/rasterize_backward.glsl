@@ -137,13 +137,12 @@ void main() {
           const float raw_alpha = mod.z * falloff;
           const float alpha = min(float(SPLAT_MAX_ALPHA), raw_alpha);
           if (power <= 0.0 && alpha >= float(SPLAT_MIN_ALPHA)) {
-            const float keep = 1.0 - alpha;
-            const float T_k = T / keep;
+            const float inv_keep = 1.0 / (1.0 - alpha);
+            const float T_k = T * inv_keep;
             const float weight = alpha * T_k;
             grad[SPLAT_GRAD2D_INTENSITY] = g_intensity * weight;
             grad[SPLAT_GRAD2D_DEPTH] = g_depth * weight;
-            const float dL_dalpha = g_intensity * (ci.w * T_k - S_I / keep) + g_depth * (mod.w * T_k - S_D / keep) +
-                                    g_alpha * T_final / keep;
+            const float dL_dalpha = (g_intensity * (ci.w * T - S_I) + g_depth * (mod.w * T - S_D) + g_alpha * T_final) * inv_keep;
             S_I += ci.w * weight;
             S_D += mod.w * weight;
             T = T_k;
