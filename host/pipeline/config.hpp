@@ -55,6 +55,10 @@ struct InitConfig {
   // The initial knots move together at one constant velocity (6 unknowns instead of 6 per knot)
   // while the scene is still being formed; false: each knot on its own (IncEventGS).
   bool constant_velocity = false;
+  // The initialisation grows one chunk at a time: its iterations split evenly over init.chunks
+  // phases, phase j fitting chunks 1..j with knot j seeded by constant velocity from the knots
+  // before it; false: every initial knot starts at the identity and all chunks are fitted at once.
+  bool growing = false;
   bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
   bool operator==(const InitConfig&) const = default;
 };

@@ -76,6 +76,9 @@ void visit_config(C& c, V& v) {
   v.boolean("constant_velocity", c.init.constant_velocity,
             "the initial knots share one constant velocity T_k = Exp(s_k xi) T_0 (s_k = (t_k - t_0) / (t_1 - t_0)) "
             "during the initialisation; false: one free pose per knot (IncEventGS)");
+  v.boolean("growing", c.init.growing,
+            "the initialisation fits chunk 1, then 1-2, ... (iterations split evenly), each new knot seeded by "
+            "constant velocity; false: all initial chunks at once, every knot from the identity (IncEventGS)");
   v.boolean("groundtruth_poses", c.init.groundtruth_poses,
             "diagnostic oracle: the initial knots from the ground truth, relative to the first (not pose-free)");
 

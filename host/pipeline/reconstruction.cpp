@@ -33,6 +33,7 @@ struct StageSpec {
   bool tracking_mask = false;              // mask pixels the scene does not cover (alpha)
   bool motion_prior = false;               // the constant-velocity prior on last_knot (tracking)
   bool shared_velocity = false;            // knots first..last move at one velocity (init.constant_velocity)
+  uint32_t schedule_offset = 0;            // iterations of the same stage before this run (densification schedule)
 };
 
 uint32_t capacity_for(const Config& c) {
@@ -74,6 +75,8 @@ struct Reconstruction::State {
 
   uint32_t planned_iterations() const;
   void initialise(const std::function<void(const std::string&)>& warn);
+  Eigen::Isometry3d extrapolated_knot(size_t k) const;
+  void seed_at_constant_velocity(size_t k);
   void add_tracking_knot(size_t chunk);
   void insert_gaussians(size_t chunk);
   void run_stage(const StageSpec& spec);
@@ -204,18 +207,26 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
   snapshot();
 }
 
+Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
+  // Knot k at constant velocity from knots k - 2 and k - 1 (or a copy of knot k - 1).
+  if (!config.tracking.constant_velocity || k < 2) return trajectory.knot(k - 1);
+  const double ratio = (boundaries[k] - boundaries[k - 1]) / (trajectory.time(k - 1) - trajectory.time(k - 2));
+  const Vector6d eta = se3_log(trajectory.knot(k - 1) * trajectory.knot(k - 2).inverse(Eigen::Isometry));
+  return se3_exp(ratio * eta) * trajectory.knot(k - 1);
+}
+
+void Reconstruction::State::seed_at_constant_velocity(size_t k) {
+  trajectory.set_knot(k, extrapolated_knot(k));
+  pose_adam.reset(k);
+}
+
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
-  // Knot chunk + 1 at constant velocity from the last two knots (or a copy of the last).
-  const size_t k = trajectory.size() - 1;
-  Eigen::Isometry3d next = trajectory.knot(k);
-  if (config.tracking.constant_velocity && k >= 1) {
-    const double ratio = (boundaries[chunk + 1] - boundaries[chunk]) / (trajectory.time(k) - trajectory.time(k - 1));
-    const Vector6d eta = se3_log(trajectory.knot(k) * trajectory.knot(k - 1).inverse(Eigen::Isometry));
-    next = se3_exp(ratio * eta) * trajectory.knot(k);
-  }
-  trajectory.add_knot(boundaries[chunk + 1], next);
+  const size_t k = chunk + 1;  // the knot at the chunk's end, after knots 0..chunk
+  trajectory.add_knot(boundaries[k], trajectory.knot(k - 1));
+  const Eigen::Isometry3d next = extrapolated_knot(k);
+  trajectory.set_knot(k, next);
   constant_velocity_seed = next;
-  pose_adam.reset(k + 1);
+  pose_adam.reset(k);
 }
 
 void Reconstruction::State::insert_gaussians(size_t chunk) {
@@ -387,7 +398,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     }
     losses.push_back({spec.name, iterations_done, loss});
     if (spec.gaussians) {
-      const uint32_t done = it + 1;
+      const uint32_t done = spec.schedule_offset + it + 1;
       if (config.densify.every > 0 && done % config.densify.every == 0 && done <= config.densify.until)
         trainer.densify(densify, config.run.seed);
       if (config.densify.opacity_reset_every > 0 && trainer.gaussian_steps() % config.densify.opacity_reset_every == 0)
@@ -439,8 +450,20 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   const size_t n = s.chunks();
   const size_t init_chunks = s.trajectory.size() - 1;
 
-  s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
-               c.init.constant_velocity});
+  if (c.init.growing && !c.init.groundtruth_poses) {
+    uint32_t done = 0;
+    for (size_t phase = 1; phase <= init_chunks; ++phase) {
+      if (phase >= 2) s.seed_at_constant_velocity(phase);
+      const uint32_t iterations = uint32_t(uint64_t{c.init.iterations} * phase / init_chunks) - done;
+      StageSpec spec{"init", 0, phase - 1, iterations, true, 1, phase, c.lr.pose, false, false, c.init.constant_velocity};
+      spec.schedule_offset = done;
+      s.run_stage(spec);
+      done += iterations;
+    }
+  } else {
+    s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
+                 c.init.constant_velocity});
+  }
   for (size_t chunk = init_chunks; chunk < n; ++chunk) {
     s.current_chunk = chunk;
     s.add_tracking_knot(chunk);

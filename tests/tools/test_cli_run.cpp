@@ -192,6 +192,24 @@ TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
   }
 }
 
+// init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
+// iterations split evenly, and each new knot starts at constant velocity, not at the identity.
+TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set init.growing=true --set mapping.iterations=0 --set mapping.final_iterations=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  const nlohmann::json& init = m["stages"][0];
+  EXPECT_EQ(init["stage"], "init");
+  EXPECT_EQ(init["runs"], 3);         // init.chunks of the tiny preset
+  EXPECT_EQ(init["iterations"], 12);  // init.iterations of kQuick, 4 a phase
+  const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
+  ASSERT_GE(trajectory.size(), 4u);
+  for (size_t k = 1; k <= 3; ++k)
+    EXPECT_GT(host::se3_log(trajectory[k].T_world_camera).norm(), 1e-6) << "knot " << k << " never left the identity";
+}
+
 TEST(CliRun, TinyRoomRegression) {
   TempDir dir;
   const fs::path out = dir / "run";
