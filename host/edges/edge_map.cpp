@@ -101,9 +101,10 @@ EdgeMapResult compute(SensorSize size, const std::vector<std::span<const float>>
     }
 
   // Step 4, and the pixel gate of step 5 from the same background.
-  r.tau = patch_threshold(scores, params);
-  r.noise_floor = patch_noise_floor(scores, params.noise_k);
-  r.pixel_gate = pixel_gate(scores, peaks, params);
+  const PatchThresholds thresholds = patch_thresholds(scores, peaks, params);
+  r.tau = thresholds.tau;
+  r.noise_floor = thresholds.noise_floor;
+  r.pixel_gate = thresholds.pixel_gate;
 
   // Step 5: R where it exceeds the gate (else 0), then the largest R / sqrt(C) over the edge
   // patches covering each pixel.
@@ -149,7 +150,43 @@ NoiseFloor noise_floor_of_logs(std::span<const double> logs, double k) {
   return f;
 }
 
+// tau from the logs and their noise floor (the floor's mode is used by OtsuNoiseFloor only).
+double threshold_of_logs(std::span<const double> scores, std::span<const double> logs, const NoiseFloor& floor,
+                         const EdgeMapParams& params) {
+  if (params.rule == PatchThresholdRule::MedianMad) return std::exp(median_mad_threshold(logs, params.mad_k));
+  const std::optional<double> split = otsu_threshold(logs);
+  // No split: the largest score itself (exp of its log may round below it).
+  const double otsu = split ? std::exp(*split) : *std::max_element(scores.begin(), scores.end());
+  if (params.rule == PatchThresholdRule::Otsu) return otsu;
+  return std::min(std::max(otsu, std::exp(floor.mode)), floor.threshold);
+}
+
+double gate_of(std::span<const double> scores, std::span<const double> peaks, double mode, double tau,
+               const EdgeMapParams& params) {
+  if (params.pixel_k == 0.0) return 0.0;
+  // Quiet background: not an edge patch (the background lies below tau by definition: where a rule
+  // put tau under the mode, Otsu or median + k MAD with most patches structured, the mode is not
+  // the background's) and at or below the mode.
+  std::vector<double> quiet;
+  for (size_t i = 0; i < scores.size(); ++i)
+    if (scores[i] > 0.0 && !(scores[i] > tau) && std::log(scores[i]) <= mode) quiet.push_back(peaks[i]);
+  if (quiet.empty()) return 0.0;
+  return params.pixel_k * median(quiet);
+}
+
 }  // namespace
+
+PatchThresholds patch_thresholds(std::span<const double> scores, std::span<const double> peaks,
+                                 const EdgeMapParams& params) {
+  if (scores.size() != peaks.size()) throw std::invalid_argument("pixel_gate: one peak per patch score");
+  const std::vector<double> logs = positive_logs(scores);
+  if (logs.empty()) return {};
+  PatchThresholds t;
+  t.noise_floor = noise_floor_of_logs(logs, params.noise_k);
+  t.tau = threshold_of_logs(scores, logs, t.noise_floor, params);
+  t.pixel_gate = gate_of(scores, peaks, t.noise_floor.mode, t.tau, params);
+  return t;
+}
 
 NoiseFloor patch_noise_floor(std::span<const double> scores, double k) {
   const std::vector<double> logs = positive_logs(scores);
@@ -160,29 +197,11 @@ NoiseFloor patch_noise_floor(std::span<const double> scores, double k) {
 double patch_threshold(std::span<const double> scores, const EdgeMapParams& params) {
   const std::vector<double> logs = positive_logs(scores);
   if (logs.empty()) return 0.0;
-  if (params.rule == PatchThresholdRule::MedianMad) return std::exp(median_mad_threshold(logs, params.mad_k));
-  const std::optional<double> split = otsu_threshold(logs);
-  // No split: the largest score itself (exp of its log may round below it).
-  const double otsu = split ? std::exp(*split) : *std::max_element(scores.begin(), scores.end());
-  if (params.rule == PatchThresholdRule::Otsu) return otsu;
-  const NoiseFloor floor = noise_floor_of_logs(logs, params.noise_k);
-  return std::min(std::max(otsu, std::exp(floor.mode)), floor.threshold);
+  return threshold_of_logs(scores, logs, noise_floor_of_logs(logs, params.noise_k), params);
 }
 
 double pixel_gate(std::span<const double> scores, std::span<const double> peaks, const EdgeMapParams& params) {
-  if (scores.size() != peaks.size()) throw std::invalid_argument("pixel_gate: one peak per patch score");
-  if (params.pixel_k == 0.0) return 0.0;
-  const std::vector<double> logs = positive_logs(scores);
-  if (logs.empty()) return 0.0;
-  // Quiet background: not an edge patch (the background lies below tau by definition: where a rule
-  // put tau under the mode, Otsu or median + k MAD with most patches structured, the mode is not
-  // the background's) and at or below the mode.
-  const double mode = half_sample_mode(logs), tau = patch_threshold(scores, params);
-  std::vector<double> quiet;
-  for (size_t i = 0; i < scores.size(); ++i)
-    if (scores[i] > 0.0 && !(scores[i] > tau) && std::log(scores[i]) <= mode) quiet.push_back(peaks[i]);
-  if (quiet.empty()) return 0.0;
-  return params.pixel_k * median(quiet);
+  return patch_thresholds(scores, peaks, params).pixel_gate;
 }
 
 uint32_t patch_stride(uint32_t patch_size, double overlap) {

@@ -132,6 +132,16 @@ double pixel_gate(std::span<const double> scores, std::span<const double> peaks,
 // min(max(that Otsu value, exp(mode)), patch_noise_floor(scores, noise_k).threshold).
 double patch_threshold(std::span<const double> scores, const EdgeMapParams& params);
 
+// All three decisions of steps 4-5 from one pass over log C (one mode, one Otsu split): equal to
+// patch_threshold, patch_noise_floor(scores, noise_k) and pixel_gate, which each take it alone.
+struct PatchThresholds {
+  double tau = 0.0;
+  NoiseFloor noise_floor;
+  double pixel_gate = 0.0;
+};
+PatchThresholds patch_thresholds(std::span<const double> scores, std::span<const double> peaks,
+                                 const EdgeMapParams& params);
+
 struct EdgePatch {
   uint32_t x = 0;  // top-left pixel; the patch covers [x, x + p) x [y, y + p)
   uint32_t y = 0;

@@ -205,9 +205,10 @@ EdgeMapResult EdgeMapKernels::compute(const BufferRange& maps, EdgeMapBuffers& b
   r.patch_columns = columns;
   r.patch_rows = rows;
   // Step 4 and the pixel gate on the host with the reference's own functions.
-  r.tau = patch_threshold(scores, params);
-  r.noise_floor = patch_noise_floor(scores, params.noise_k);
-  r.pixel_gate = pixel_gate(scores, peaks, params);
+  const PatchThresholds thresholds = patch_thresholds(scores, peaks, params);
+  r.tau = thresholds.tau;
+  r.noise_floor = thresholds.noise_floor;
+  r.pixel_gate = thresholds.pixel_gate;
   for (uint32_t i = 0; i < patches; ++i) {
     const bool edge = scores[i] > r.tau;
     r.patches.push_back({b.x_origins[i % columns], b.y_origins[i / columns], scores[i], peaks[i], edge});

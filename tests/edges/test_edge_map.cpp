@@ -212,6 +212,32 @@ TEST(EdgeMap, NoiseFloorRuleIsOtsuWithoutTightBackgroundAndAtLeastTheMode) {
   EXPECT_EQ(host::patch_noise_floor(std::vector<double>{0.0}, 3.0).threshold, 0.0);
 }
 
+// The one-pass thresholds (what the edge maps use) agree with the functions that take each alone.
+TEST(EdgeMap, OnePassThresholdsAgreeWithEachRuleAlone) {
+  std::vector<double> logs = normal_sample(500, -9.0, 0.4);
+  const std::vector<double> edges = normal_sample(150, -4.0, 0.3);
+  logs.insert(logs.end(), edges.begin(), edges.end());
+  std::vector<double> scores = exp_of(logs), peaks;
+  scores.push_back(0.0);
+  for (size_t i = 0; i < scores.size(); ++i) peaks.push_back(1.0 + double(i % 17));
+  for (const auto rule : {host::PatchThresholdRule::OtsuNoiseFloor, host::PatchThresholdRule::Otsu,
+                          host::PatchThresholdRule::MedianMad}) {
+    EdgeMapParams params;
+    params.rule = rule;
+    const host::PatchThresholds t = host::patch_thresholds(scores, peaks, params);
+    const host::NoiseFloor floor = host::patch_noise_floor(scores, params.noise_k);
+    EXPECT_EQ(t.tau, host::patch_threshold(scores, params));
+    EXPECT_EQ(t.noise_floor.mode, floor.mode);
+    EXPECT_EQ(t.noise_floor.spread, floor.spread);
+    EXPECT_EQ(t.noise_floor.threshold, floor.threshold);
+    EXPECT_GT(t.pixel_gate, 0.0);
+  }
+  const host::PatchThresholds none = host::patch_thresholds(std::vector<double>{0.0}, std::vector<double>{1.0}, {});
+  EXPECT_EQ(none.tau, 0.0);
+  EXPECT_EQ(none.pixel_gate, 0.0);
+  EXPECT_THROW(host::patch_thresholds(scores, std::vector<double>{1.0}, {}), std::invalid_argument);
+}
+
 // The pixel gate is the median peak of the quiet background patches, those at or below the mode
 // of log C and not edge patches: here 9 background patches at 1e-4 (peaks 1..9) and 2 above the
 // mode (peaks 100), so the gate is the median of 1..9. Under Otsu with most patches structured the
