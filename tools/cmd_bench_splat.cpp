@@ -33,6 +33,7 @@ struct BenchSplatOptions {
   int repeats = 7;
   std::string accumulation = "entry-slots";
   std::string subgroup_sums = "butterfly";
+  uint32_t pixels_per_invocation = 0;
   DeviceOptions device;
 };
 
@@ -81,7 +82,7 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   const auto scene = bench_scene(w.gaussians, bc, 1);
 
   host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1,
-                            parse_subgroup_sums(o.subgroup_sums));
+                            host::SplatBackwardKernel{parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation});
   trainer.model().upload(scene);
 
   // The target event map: this scene seen from the window's end poses, slightly perturbed so that
@@ -115,8 +116,9 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   settings.pose_learning_rate = 0.0;  // timing only: keep the workload fixed
   const host::TrainingWindow window{engine::BufferRange(events_buffer), engine::BufferRange(edges_buffer), 0.0, 1.0};
 
-  fmt::print("\n{}x{}, {} Gaussians ({} accumulation, {} subgroup sums):\n", w.width, w.height, w.gaussians,
-             o.accumulation, o.subgroup_sums);
+  fmt::print("\n{}x{}, {} Gaussians ({} accumulation, {} subgroup sums, {} pixels per backward invocation):\n",
+             w.width, w.height, w.gaussians, o.accumulation, o.subgroup_sums,
+             host::backward_pixels_per_invocation(context, {parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation}));
   fmt::print("| {:<34} | {:>10} |\n", "", "ms");
   fmt::print("|{:-<36}|{:->12}|\n", "", "");
 
@@ -178,6 +180,11 @@ void register_bench_splat(CLI::App& bench) {
       ->add_option("--subgroup-sums", o->subgroup_sums,
                    "How the backward sums gradient components over a subgroup: butterfly or per-component")
       ->capture_default_str();
+  command
+      ->add_option("--pixels-per-invocation", o->pixels_per_invocation,
+                   "Pixels per invocation of the backward rasteriser: 1, 2, 4, 8 or 16; 0 = by device")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0u, 1u, 2u, 4u, 8u, 16u}));
   add_device_options(*command, o->device);
   command->callback([o] { bench_splat(*o); });
 }

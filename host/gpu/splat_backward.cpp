@@ -21,18 +21,24 @@ const char* rasterize_backward_shader(GradientAccumulation accumulation) {
   return "";
 }
 
+uint32_t subgroups_of(const engine::Context& context, uint32_t pixels_per_invocation) {
+  return std::max(1u, SPLAT_TILE_PIXELS / pixels_per_invocation / context.info().subgroup_size);
+}
+
 // Shared memory of rasterize_backward: two vec4 and one uint per staged entry, the per-subgroup
 // partial sums, one uint.
 uint32_t rasterize_backward_shared_bytes(uint32_t subgroups) {
   return SPLAT_TILE_PIXELS * (2 * 16 + 4) + subgroups * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS * 4 + 4;
 }
 
-GradientAccumulation checked(const engine::Context& context, GradientAccumulation accumulation) {
+GradientAccumulation checked(const engine::Context& context, GradientAccumulation accumulation,
+                             const SplatBackwardKernel& kernel) {
   if (accumulation == GradientAccumulation::FloatAtomics && !context.float_atomics())
     throw engine::EngineError(fmt::format("splat backward: float atomic accumulation needs shaderBufferFloat32AtomicAdd, "
                                           "which {} does not offer (use the compare-and-swap or entry-slot modes)",
                                           context.info().name));
-  const uint32_t subgroups = SPLAT_TILE_PIXELS / context.info().subgroup_size;
+  const uint32_t pixels = backward_pixels_per_invocation(context, kernel);
+  const uint32_t subgroups = subgroups_of(context, pixels);
   const uint32_t bytes = rasterize_backward_shared_bytes(subgroups);
   if (bytes > context.info().max_shared_memory_bytes)
     throw engine::EngineError(fmt::format("splat backward: needs {} bytes of workgroup shared memory ({} subgroups of {}), "
@@ -42,10 +48,12 @@ GradientAccumulation checked(const engine::Context& context, GradientAccumulatio
   return accumulation;
 }
 
-std::array<engine::SpecConstant, 2> rasterize_constants(const engine::Context& context, SubgroupSums sums) {
-  return {engine::SpecConstant{0, SPLAT_TILE_PIXELS / context.info().subgroup_size},
-          engine::SpecConstant{1, sums == SubgroupSums::Butterfly ? uint32_t{SPLAT_SUBGROUP_SUMS_BUTTERFLY}
-                                                                   : uint32_t{SPLAT_SUBGROUP_SUMS_PER_COMPONENT}}};
+std::array<engine::SpecConstant, 4> rasterize_constants(const engine::Context& context, const SplatBackwardKernel& kernel) {
+  const uint32_t pixels = backward_pixels_per_invocation(context, kernel);
+  return {engine::SpecConstant{0, subgroups_of(context, pixels)},
+          engine::SpecConstant{1, kernel.sums == SubgroupSums::Butterfly ? uint32_t{SPLAT_SUBGROUP_SUMS_BUTTERFLY}
+                                                                          : uint32_t{SPLAT_SUBGROUP_SUMS_PER_COMPONENT}},
+          engine::SpecConstant{2, pixels}, engine::SpecConstant{3, SPLAT_TILE / pixels}};
 }
 
 std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation accumulation) {
@@ -55,6 +63,14 @@ std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation 
 }
 
 }  // namespace
+
+uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel) {
+  const uint32_t p = kernel.pixels_per_invocation;
+  if (p == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u;
+  if (p > SPLAT_TILE || (p & (p - 1)) != 0)
+    throw engine::EngineError(fmt::format("splat backward: {} pixels per invocation (1, 2, 4, 8 or 16)", p));
+  return p;
+}
 
 GradientAccumulation atomic_accumulation(const engine::Context& context) {
   return context.float_atomics() ? GradientAccumulation::FloatAtomics : GradientAccumulation::CompareAndSwap;
@@ -70,12 +86,12 @@ const char* to_string(GradientAccumulation accumulation) {
 }
 
 SplatBackward::SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
-                             GradientAccumulation accumulation, SubgroupSums sums)
+                             GradientAccumulation accumulation, const SplatBackwardKernel& kernel)
     : context_(context),
       max_gaussians_(max_gaussians),
-      accumulation_(checked(context, accumulation)),
+      accumulation_(checked(context, accumulation, kernel)),
       rasterize_backward_(cache.get({rasterize_backward_shader(accumulation), 7, sizeof(shared::SplatBackwardPush)},
-                                    rasterize_constants(context, sums))),
+                                    rasterize_constants(context, kernel))),
       project_backward_(cache.get({"splat/project_backward", 7, sizeof(shared::SplatBackwardPush)},
                                   accumulation_constants(accumulation))),
       pose_reduce_(cache.get({"splat/pose_reduce", 2, sizeof(shared::PoseReducePush)})),

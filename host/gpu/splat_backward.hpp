@@ -31,6 +31,18 @@ enum class GradientAccumulation {
 // rounding; each is deterministic.
 enum class SubgroupSums { Butterfly, PerComponent };
 
+// How the rasteriser's VJP is laid out on the device; the defaults suit it.
+struct SplatBackwardKernel {
+  SubgroupSums sums = SubgroupSums::Butterfly;
+  // Pixels each invocation owns (1, 2, 4, 8 or 16: a column of 16 / that many rows of the tile);
+  // their shares of an entry's gradient add up in registers before any cross-lane sum. 0: by
+  // device: 16 on CPU devices (lavapipe runs a workgroup's invocations as 8-wide vectors on one
+  // core, so fewer, longer invocations save the cross-lane sums, the partials and the work at each
+  // barrier: 3.5x faster backward than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
+  uint32_t pixels_per_invocation = 0;
+};
+uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel);
+
 // FloatAtomics where the device has them, CompareAndSwap otherwise.
 GradientAccumulation atomic_accumulation(const engine::Context& context);
 const char* to_string(GradientAccumulation accumulation);
@@ -46,7 +58,7 @@ class SplatBackward {
  public:
   SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
                 GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
-                SubgroupSums sums = SubgroupSums::Butterfly);
+                const SplatBackwardKernel& kernel = {});
 
   GradientAccumulation accumulation() const noexcept { return accumulation_; }
 

@@ -20,10 +20,10 @@ VkDeviceSize pose_offset_bytes(uint32_t max_windows) { return VkDeviceSize{max_w
 
 SplatTrainer::SplatTrainer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
                            uint32_t capacity, GradientAccumulation accumulation, uint32_t max_windows,
-                           SubgroupSums sums)
+                           const SplatBackwardKernel& kernel)
     : context_(context),
       renderer_(context, cache, camera, capacity),
-      backward_(context, cache, capacity, accumulation, sums),
+      backward_(context, cache, capacity, accumulation, kernel),
       loss_(context, cache, camera.width, camera.height),
       model_(context, capacity),
       adam_(cache),

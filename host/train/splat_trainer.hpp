@@ -71,7 +71,7 @@ class SplatTrainer {
  public:
   SplatTrainer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
                uint32_t capacity, GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
-               uint32_t max_windows = 8, SubgroupSums sums = SubgroupSums::Butterfly);
+               uint32_t max_windows = 8, const SplatBackwardKernel& kernel = {});
 
   GaussianModel& model() noexcept { return model_; }
   const GaussianModel& model() const noexcept { return model_; }

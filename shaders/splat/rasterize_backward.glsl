@@ -18,11 +18,16 @@
 
 #include "splat/splat_backward_shared.h"
 
-layout(local_size_x = SPLAT_TILE, local_size_y = SPLAT_TILE) in;
-// Subgroups per workgroup (256 / subgroup size), sizing the partial sums in shared memory.
+// Subgroups per workgroup (invocations / subgroup size), sizing the partial sums in shared memory.
 layout(constant_id = 0) const uint MAX_SUBGROUPS = 32;
 // SPLAT_SUBGROUP_SUMS_*: the butterfly where the subgroup has at least 8 lanes, unless forced off.
 layout(constant_id = 1) const uint SUBGROUP_SUMS = SPLAT_SUBGROUP_SUMS_BUTTERFLY;
+// Pixels per invocation, and the workgroup's rows (SPLAT_TILE / PIXELS; the host sets both):
+// invocation (x, y) owns the tile's pixels (x, y + q ROWS), q < PIXELS.
+layout(constant_id = 2) const uint PIXELS = 1;
+layout(constant_id = 3) const uint ROWS = SPLAT_TILE;
+layout(local_size_x = SPLAT_TILE, local_size_y_id = 3) in;
+const uint INVOCATIONS = SPLAT_TILE * ROWS;
 
 layout(std430, binding = SPLAT_RBWD_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RBWD_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
@@ -79,47 +84,91 @@ float subgroup_transpose_sum(float v[SPLAT_GRAD2D_FLOATS]) {
   return sum;
 }
 
-void main() {
-  const uvec2 pixel = gl_GlobalInvocationID.xy;
-  const uint tile = gl_WorkGroupID.y * pc.camera.tiles_x + gl_WorkGroupID.x;
-  const bool inside = pixel.x < pc.camera.width && pixel.y < pc.camera.height;
-  const TileRange range = ranges[tile];
-  const vec2 p = vec2(pixel);
-  const uint pixels = pc.camera.image_plane_stride;
-  const uint index = pixel.y * pc.camera.width + pixel.x;
+// One pixel's state while the tile's entries are walked back to front.
+struct PixelState {
+  vec2 p;
+  float T, S_I, S_D, T_final, g_intensity, g_alpha, g_depth;
+  uint last;
+};
 
-  float T = 1.0, g_intensity = 0.0, g_alpha = 0.0, g_depth = 0.0;
-  uint last = range.begin;
-  if (inside) {
-    T = image[SPLAT_IMAGE_TRANSMITTANCE * pixels + index];
-    last = floatBitsToUint(image[SPLAT_IMAGE_LAST * pixels + index]);
-    g_intensity = pixel_gradients[index];
-    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_ALPHA) != 0u) g_alpha = pixel_gradients[pixels + index];
-    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_DEPTH) != 0u) g_depth = pixel_gradients[2u * pixels + index];
+PixelState load_pixel(uvec2 pixel, uint range_begin) {
+  PixelState s;
+  s.p = vec2(pixel);
+  s.T = 1.0, s.g_intensity = 0.0, s.g_alpha = 0.0, s.g_depth = 0.0;
+  s.last = range_begin;
+  if (pixel.x < pc.camera.width && pixel.y < pc.camera.height) {
+    const uint pixels = pc.camera.image_plane_stride, index = pixel.y * pc.camera.width + pixel.x;
+    s.T = image[SPLAT_IMAGE_TRANSMITTANCE * pixels + index];
+    s.last = floatBitsToUint(image[SPLAT_IMAGE_LAST * pixels + index]);
+    s.g_intensity = pixel_gradients[index];
+    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_ALPHA) != 0u) s.g_alpha = pixel_gradients[pixels + index];
+    if ((pc.pixel_gradient_planes & SPLAT_PIXEL_GRADIENT_DEPTH) != 0u) s.g_depth = pixel_gradients[2u * pixels + index];
   }
-  const float T_final = T;
-  float S_I = T_final * pc.camera.background, S_D = 0.0;
+  s.T_final = s.T;
+  s.S_I = s.T_final * pc.camera.background, s.S_D = 0.0;
+  return s;
+}
+
+// Adds the pixel's share of staged entry n (the k-th of the tile's list) to grad and steps the
+// pixel's state past it.
+void accumulate(inout PixelState s, uint n, uint k, inout float grad[SPLAT_GRAD2D_FLOATS]) {
+  if (k >= s.last) return;
+  const vec4 mod = s_mean_opacity_depth[n];
+  const vec4 ci = s_conic_intensity[n];
+  const vec2 d = s.p - mod.xy;
+  const float power = -0.5 * (ci.x * d.x * d.x + ci.z * d.y * d.y) - ci.y * d.x * d.y;
+  const float falloff = exp(power);
+  const float raw_alpha = mod.z * falloff;
+  const float alpha = min(float(SPLAT_MAX_ALPHA), raw_alpha);
+  if (power > 0.0 || alpha < float(SPLAT_MIN_ALPHA)) return;
+  const float inv_keep = 1.0 / (1.0 - alpha);
+  const float T_k = s.T * inv_keep;
+  const float weight = alpha * T_k;
+  grad[SPLAT_GRAD2D_INTENSITY] += s.g_intensity * weight;
+  grad[SPLAT_GRAD2D_DEPTH] += s.g_depth * weight;
+  const float dL_dalpha =
+      (s.g_intensity * (ci.w * s.T - s.S_I) + s.g_depth * (mod.w * s.T - s.S_D) + s.g_alpha * s.T_final) * inv_keep;
+  s.S_I += ci.w * weight;
+  s.S_D += mod.w * weight;
+  s.T = T_k;
+  if (raw_alpha < float(SPLAT_MAX_ALPHA)) {
+    grad[SPLAT_GRAD2D_OPACITY] += dL_dalpha * falloff;
+    const float dL_dpower = dL_dalpha * raw_alpha;
+    grad[SPLAT_GRAD2D_MEAN_X] += dL_dpower * (ci.x * d.x + ci.y * d.y);
+    grad[SPLAT_GRAD2D_MEAN_Y] += dL_dpower * (ci.y * d.x + ci.z * d.y);
+    grad[SPLAT_GRAD2D_CONIC_A] += -0.5 * dL_dpower * d.x * d.x;
+    grad[SPLAT_GRAD2D_CONIC_B] += -dL_dpower * d.x * d.y;
+    grad[SPLAT_GRAD2D_CONIC_C] += -0.5 * dL_dpower * d.y * d.y;
+  }
+}
+
+void main() {
+  const uvec2 first_pixel = gl_WorkGroupID.xy * SPLAT_TILE + gl_LocalInvocationID.xy;
+  const uint tile = gl_WorkGroupID.y * pc.camera.tiles_x + gl_WorkGroupID.x;
+  const TileRange range = ranges[tile];
+  PixelState px[PIXELS];
+  for (uint q = 0; q < PIXELS; ++q) px[q] = load_pixel(first_pixel + uvec2(0, q * ROWS), range.begin);
 
   if (gl_LocalInvocationIndex == 0) s_tile_last = range.begin;
   barrier();
-  atomicMax(s_tile_last, last);
+  for (uint q = 0; q < PIXELS; ++q) atomicMax(s_tile_last, px[q].last);
   barrier();
   const uint tile_last = s_tile_last;
 
   for (uint end = tile_last; end > range.begin;) {
     const uint batch = min(uint(SPLAT_TILE_PIXELS), end - range.begin);
     barrier();  // the previous batch's reads are done
-    if (gl_LocalInvocationIndex < batch) {
-      const uint k = end - 1u - gl_LocalInvocationIndex;  // slot 0 holds the backmost entry
+    for (uint slot = gl_LocalInvocationIndex; slot < batch; slot += INVOCATIONS) {
+      const uint k = end - 1u - slot;  // slot 0 holds the backmost entry
       const uint entry = entry_ids[k];
       const uint id = entry_gaussians[entry];
       const ProjectedGaussian g = projected[id];
-      s_mean_opacity_depth[gl_LocalInvocationIndex] = vec4(g.mean_x, g.mean_y, g.opacity, g.depth);
-      s_conic_intensity[gl_LocalInvocationIndex] = vec4(g.conic_a, g.conic_b, g.conic_c, g.intensity);
+      s_mean_opacity_depth[slot] = vec4(g.mean_x, g.mean_y, g.opacity, g.depth);
+      s_conic_intensity[slot] = vec4(g.conic_a, g.conic_b, g.conic_c, g.intensity);
 #if defined(SPLAT_ACCUMULATE_SLOTS)
-      s_target[gl_LocalInvocationIndex] = entry;
+      s_target[slot] = entry;
 #else
-      s_target[gl_LocalInvocationIndex] = id;
+      s_target[slot] = id;
 #endif
     }
     barrier();
@@ -128,35 +177,8 @@ void main() {
       for (uint j = 0; j < SPLAT_BACKWARD_CHUNK; ++j) {  // uniform: every invocation reaches the sums
         const uint n = chunk + j;
         float grad[SPLAT_GRAD2D_FLOATS] = float[](0, 0, 0, 0, 0, 0, 0, 0);
-        if (n < batch && end - 1u - n < last) {
-          const vec4 mod = s_mean_opacity_depth[n];
-          const vec4 ci = s_conic_intensity[n];
-          const vec2 d = p - mod.xy;
-          const float power = -0.5 * (ci.x * d.x * d.x + ci.z * d.y * d.y) - ci.y * d.x * d.y;
-          const float falloff = exp(power);
-          const float raw_alpha = mod.z * falloff;
-          const float alpha = min(float(SPLAT_MAX_ALPHA), raw_alpha);
-          if (power <= 0.0 && alpha >= float(SPLAT_MIN_ALPHA)) {
-            const float inv_keep = 1.0 / (1.0 - alpha);
-            const float T_k = T * inv_keep;
-            const float weight = alpha * T_k;
-            grad[SPLAT_GRAD2D_INTENSITY] = g_intensity * weight;
-            grad[SPLAT_GRAD2D_DEPTH] = g_depth * weight;
-            const float dL_dalpha = (g_intensity * (ci.w * T - S_I) + g_depth * (mod.w * T - S_D) + g_alpha * T_final) * inv_keep;
-            S_I += ci.w * weight;
-            S_D += mod.w * weight;
-            T = T_k;
-            if (raw_alpha < float(SPLAT_MAX_ALPHA)) {
-              grad[SPLAT_GRAD2D_OPACITY] = dL_dalpha * falloff;
-              const float dL_dpower = dL_dalpha * raw_alpha;
-              grad[SPLAT_GRAD2D_MEAN_X] = dL_dpower * (ci.x * d.x + ci.y * d.y);
-              grad[SPLAT_GRAD2D_MEAN_Y] = dL_dpower * (ci.y * d.x + ci.z * d.y);
-              grad[SPLAT_GRAD2D_CONIC_A] = -0.5 * dL_dpower * d.x * d.x;
-              grad[SPLAT_GRAD2D_CONIC_B] = -dL_dpower * d.x * d.y;
-              grad[SPLAT_GRAD2D_CONIC_C] = -0.5 * dL_dpower * d.y * d.y;
-            }
-          }
-        }
+        if (n < batch)
+          for (uint q = 0; q < PIXELS; ++q) accumulate(px[q], n, end - 1u - n, grad);
         const uint partial = (gl_SubgroupID * SPLAT_BACKWARD_CHUNK + j) * SPLAT_GRAD2D_FLOATS;
         if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) {
           const float sum = subgroup_transpose_sum(grad);
@@ -170,8 +192,7 @@ void main() {
       }
       barrier();
       // Fixed-order sum over subgroups: the result does not depend on scheduling.
-      const uint slot = gl_LocalInvocationIndex;
-      if (slot < SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS) {
+      for (uint slot = gl_LocalInvocationIndex; slot < SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS; slot += INVOCATIONS) {
         const uint j = slot / SPLAT_GRAD2D_FLOATS, c = slot % SPLAT_GRAD2D_FLOATS;
         if (chunk + j < batch) {
           float sum = 0.0;

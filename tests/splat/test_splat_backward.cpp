@@ -24,7 +24,7 @@ struct BackwardCase {
   int count;
   host::GradientAccumulation accumulation;
   bool hard = false;
-  host::SubgroupSums sums = host::SubgroupSums::Butterfly;
+  host::SplatBackwardKernel kernel = {};
 };
 
 // random_scene plus opaque stacks and border-straddling Gaussians.
@@ -66,10 +66,10 @@ class SplatBackwardRun {
  public:
   SplatBackwardRun(engine::Context& context, engine::PipelineCache& cache, const reference::Camera& camera,
                    uint32_t count, host::GradientAccumulation accumulation,
-                   host::SubgroupSums sums = host::SubgroupSums::Butterfly)
+                   const host::SplatBackwardKernel& kernel = {})
       : context_(context),
         renderer_(context, cache, gpu_camera(camera), count),
-        backward_(context, cache, count, accumulation, sums),
+        backward_(context, cache, count, accumulation, kernel),
         gaussians_(engine::device_buffer<shared::GaussianParams>(context, count, "test gaussians")),
         param_gradients_(engine::device_buffer<shared::GaussianParams>(context, count, "test param gradients")),
         mean2d_(engine::device_buffer<float>(context, 2 * size_t{count}, "test mean2d gradients")),
@@ -178,7 +178,7 @@ TEST_P(SplatBackwardTest, MatchesTheDoublePrecisionReference) {
     EXPECT_GT(forward.stopped_early.sum(), 0) << "the hard scene should stop some pixels early";
   }
 
-  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.sums);
+  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.kernel);
   const GpuGradients got = run.run(to_gpu(scene), T_cw, float(background), upstream);
 
   std::array<double, 12> scale{};
@@ -213,18 +213,26 @@ INSTANTIATE_TEST_SUITE_P(
                       BackwardCase{8, 50, 40, 120, host::GradientAccumulation::EntrySlots, true},
                       BackwardCase{9, 33, 47, 80, host::GradientAccumulation::CompareAndSwap, true},
                       BackwardCase{10, 64, 48, 200, host::GradientAccumulation::FloatAtomics, true},
-                      // The per-component subgroup sums that devices with fewer than 8 lanes use.
+                      // The per-component subgroup sums that devices with fewer than 8 lanes use,
+                      // and the pixels per invocation of GPUs (1) and others than the device's.
                       BackwardCase{11, 70, 50, 150, host::GradientAccumulation::EntrySlots, false,
-                                   host::SubgroupSums::PerComponent},
+                                   {host::SubgroupSums::PerComponent, 0}},
                       BackwardCase{12, 50, 40, 120, host::GradientAccumulation::CompareAndSwap, true,
-                                   host::SubgroupSums::PerComponent}),
+                                   {host::SubgroupSums::PerComponent, 1}},
+                      BackwardCase{13, 70, 50, 150, host::GradientAccumulation::EntrySlots, true,
+                                   {host::SubgroupSums::Butterfly, 1}},
+                      BackwardCase{14, 45, 33, 80, host::GradientAccumulation::FloatAtomics, false,
+                                   {host::SubgroupSums::Butterfly, 2}},
+                      BackwardCase{15, 70, 50, 150, host::GradientAccumulation::EntrySlots, true,
+                                   {host::SubgroupSums::Butterfly, 4}}),
     [](const ::testing::TestParamInfo<BackwardCase>& test) {
       std::string mode = host::to_string(test.param.accumulation);
       std::replace(mode.begin(), mode.end(), '-', '_');
       return "seed" + std::to_string(test.param.seed) + "_" + std::to_string(test.param.width) + "x" +
              std::to_string(test.param.height) + "_n" + std::to_string(test.param.count) + "_" + mode +
              (test.param.hard ? "_hard" : "") +
-             (test.param.sums == host::SubgroupSums::PerComponent ? "_per_component_sums" : "");
+             (test.param.kernel.sums == host::SubgroupSums::PerComponent ? "_per_component_sums" : "") +
+             (test.param.kernel.pixels_per_invocation ? "_" + std::to_string(test.param.kernel.pixels_per_invocation) + "px" : "");
     });
 
 TEST_F(GpuTest, SplatBackwardAddsToTheGradientBufferAndIsBitReproducible) {
