@@ -10,6 +10,8 @@
 #include "tests/reference/splat_reference.hpp"
 #include "tests/splat/gpu_scene.hpp"
 
+#include <fmt/format.h>
+
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -232,7 +234,7 @@ INSTANTIATE_TEST_SUITE_P(
              std::to_string(test.param.height) + "_n" + std::to_string(test.param.count) + "_" + mode +
              (test.param.hard ? "_hard" : "") +
              (test.param.kernel.sums == host::SubgroupSums::PerComponent ? "_per_component_sums" : "") +
-             (test.param.kernel.pixels_per_invocation ? "_" + std::to_string(test.param.kernel.pixels_per_invocation) + "px" : "");
+             (test.param.kernel.pixels_per_invocation ? fmt::format("_{}px", test.param.kernel.pixels_per_invocation) : "");
     });
 
 TEST_F(GpuTest, SplatBackwardAddsToTheGradientBufferAndIsBitReproducible) {
