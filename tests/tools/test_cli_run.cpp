@@ -227,7 +227,8 @@ TEST(CliRun, TinyRoomRegression) {
   std::cout << "tiny-room regression: ATE sim3 " << ate_sim3 << " m, SE(3) " << m["ate"]["se3"]["rmse"]
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
-  // Measured (lavapipe, seed 1): ATE SE(3) 0.037 m, Sim(3) 0.033 m, PSNR 18.34 dB, 239 s (contended).
+  // Measured (lavapipe, seed 1): ATE SE(3) 0.040 m, Sim(3) 0.033 m, PSNR 18.34 dB, 56 s. Builds that only
+  // reorder float additions moved SE(3) between 0.030 and 0.040 m, hence the margin.
   // SE(3) is checked too now that the tiny preset's depth prior sets the metric scale.
   constexpr double kAteSe3Limit = 0.06, kAteSim3Limit = 0.05, kPsnrFloor = 17.5;
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
