@@ -81,8 +81,8 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   const host::PinholeCamera camera{bc.fx, bc.fy, bc.cx, bc.cy, bc.width, bc.height};
   const auto scene = bench_scene(w.gaussians, bc, 1);
 
-  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1,
-                            host::SplatBackwardKernel{parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation});
+  const host::SplatBackwardKernel kernel{parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation};
+  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1, kernel);
   trainer.model().upload(scene);
 
   // The target event map: this scene seen from the window's end poses, slightly perturbed so that
@@ -118,7 +118,7 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
 
   fmt::print("\n{}x{}, {} Gaussians ({} accumulation, {} subgroup sums, {} pixels per backward invocation):\n",
              w.width, w.height, w.gaussians, o.accumulation, o.subgroup_sums,
-             host::backward_pixels_per_invocation(context, {parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation}));
+             host::backward_pixels_per_invocation(context, kernel));
   fmt::print("| {:<34} | {:>10} |\n", "", "ms");
   fmt::print("|{:-<36}|{:->12}|\n", "", "");
 

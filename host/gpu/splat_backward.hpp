@@ -27,7 +27,7 @@ enum class GradientAccumulation {
 };
 // How the rasteriser's VJP sums each entry's gradient components over a subgroup: a butterfly
 // that yields all 8 sums with 7 shuffles (the default; used where subgroups have >= 8 lanes), or
-// one reduction per component (every device; 2-2.5x slower on lavapipe). Results agree to float
+// one reduction per component (every device; a 1.7-1.9x slower backward on lavapipe). Results agree to float
 // rounding; each is deterministic.
 enum class SubgroupSums { Butterfly, PerComponent };
 
@@ -38,7 +38,7 @@ struct SplatBackwardKernel {
   // their shares of an entry's gradient add up in registers before any cross-lane sum. 0: by
   // device: 16 on CPU devices (lavapipe runs a workgroup's invocations as 8-wide vectors on one
   // core, so fewer, longer invocations save the cross-lane sums, the partials and the work at each
-  // barrier: 3.5x faster backward than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
+  // barrier: a 2.5-2.7x faster backward than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
   uint32_t pixels_per_invocation = 0;
 };
 uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel);

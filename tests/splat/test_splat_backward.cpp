@@ -283,6 +283,22 @@ TEST_F(GpuTest, SplatBackwardGivesCulledAndNonFiniteGaussiansZeroGradients) {
   }
 }
 
+// Pixels per invocation: 0 is the device's choice (16 on CPU devices such as lavapipe, 1 on GPUs);
+// anything but a power of two up to the tile width is refused by name.
+TEST_F(GpuTest, SplatBackwardPixelsPerInvocationAreChecked) {
+  const uint32_t device_choice = host::backward_pixels_per_invocation(context(), {});
+  EXPECT_EQ(device_choice, context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u);
+  for (uint32_t p : {1u, 2u, 4u, 8u, 16u}) EXPECT_EQ(host::backward_pixels_per_invocation(context(), {{}, p}), p);
+  for (uint32_t p : {3u, 32u}) {
+    try {
+      host::SplatBackward backward(context(), pipelines(), 16, host::GradientAccumulation::EntrySlots, {{}, p});
+      ADD_FAILURE() << p << " pixels per invocation accepted";
+    } catch (const engine::EngineError& e) {
+      EXPECT_NE(std::string(e.what()).find("pixels per invocation"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST_F(GpuTest, SplatBackwardWithoutFloatAtomicsFallsBackToCompareAndSwap) {
   engine::ContextOptions options;
   options.validation = context().validation_enabled();
