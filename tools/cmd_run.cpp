@@ -7,6 +7,8 @@
 #include "host/camera/undistortion.hpp"
 #include "host/events/dataset.hpp"
 #include "host/events/ecd_reader.hpp"
+#include "host/eval/frame_list.hpp"
+#include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
 #include "host/pipeline/config.hpp"
 #include "host/pipeline/reconstruction.hpp"
@@ -16,7 +18,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -46,6 +50,7 @@ struct Dataset {
   host::PinholeCamera camera;
   std::optional<host::Trajectory> groundtruth;
   fs::path frame_list;
+  fs::path depth_list;  // depth.txt beside the events (the simulator's), for init.groundtruth_depth
 };
 
 fs::path beside(const fs::path& data, const char* name) {
@@ -153,7 +158,25 @@ Dataset read_dataset(const RunOptions& o) {
   d.groundtruth = read_groundtruth(o, calib);
   const fs::path frames = o.frames.empty() ? beside(o.data, "images.txt") : o.frames;
   if (fs::exists(frames)) d.frame_list = frames;
+  if (const fs::path depths = beside(o.data, "depth.txt"); fs::exists(depths)) d.depth_list = depths;
   return d;
+}
+
+// The depth frame nearest the first event, for the diagnostic init.groundtruth_depth.
+host::pipeline::DepthImage read_first_depth(const Dataset& d) {
+  const std::vector<host::ListedFrame> frames = host::read_frame_list(d.depth_list);
+  if (frames.empty()) throw host::InputError(fmt::format("{}: lists no depth frame", d.depth_list.string()));
+  const double t0 = d.events.t.front();
+  const auto nearest = std::min_element(frames.begin(), frames.end(), [&](const auto& a, const auto& b) {
+    return std::abs(a.t - t0) < std::abs(b.t - t0);
+  });
+  const host::Image image = host::read_image(nearest->path);
+  if (image.size.width != d.camera.width || image.size.height != d.camera.height || image.size.channels != 1)
+    throw host::InputError(fmt::format("{}:{}: {} is {}x{} with {} channels; expected {}x{}, one channel",
+                                       d.depth_list.string(), nearest->line, nearest->path.string(),
+                                       image.size.width, image.size.height, image.size.channels, d.camera.width,
+                                       d.camera.height));
+  return {image.size.width, image.size.height, image.pixels};
 }
 
 void prepare_output(const fs::path& out, bool force) {
@@ -191,6 +214,7 @@ int run(const RunOptions& o) {
   engine::PipelineCache cache(context);
   host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, data.groundtruth);
   reconstruction.set_dump_folder(o.out / "dumps");
+  if (config.init.groundtruth_depth && !data.depth_list.empty()) reconstruction.set_groundtruth_depth(read_first_depth(data));
   note(fmt::format("e2egs run: {} events, {}x{}, {} chunks, device {}", data.events.size(), data.camera.width,
                    data.camera.height, reconstruction.boundaries().size() - 1, context.info().name));
   install_interrupt_handler();

@@ -60,6 +60,7 @@ struct InitConfig {
   // before it; false: every initial knot starts at the identity and all chunks are fitted at once.
   bool growing = false;
   bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
+  bool groundtruth_depth = false;  // diagnostic oracle: initial Gaussians at the ground-truth depth of the first view
   bool operator==(const InitConfig&) const = default;
 };
 

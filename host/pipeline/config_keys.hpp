@@ -81,6 +81,9 @@ void visit_config(C& c, V& v) {
             "constant velocity; false: all initial chunks at once, every knot from the identity (IncEventGS)");
   v.boolean("groundtruth_poses", c.init.groundtruth_poses,
             "diagnostic oracle: the initial knots from the ground truth, relative to the first (not pose-free)");
+  v.boolean("groundtruth_depth", c.init.groundtruth_depth,
+            "diagnostic oracle: each initial Gaussian slides along its ray of the first view to the ground-truth "
+            "depth there (a depth.txt frame list beside the events, as `e2egs simulate` writes; not depth-free)");
 
   v.section("edges", "the temporal-coherence edge map (paper Sec. 3.2; host/edges/edge_map.hpp)");
   v.real("duration", c.edges.duration, {0, 3600},

@@ -91,6 +91,7 @@ struct Reconstruction::State {
   PinholeCamera camera;
   std::vector<double> boundaries;
   std::optional<Trajectory> groundtruth;
+  std::optional<DepthImage> groundtruth_depth;
   SplatTrainer trainer;
   WindowMaps windows;
   ChunkEdgeMaps edges;
@@ -200,6 +201,14 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
     }
   } else {
     gaussians = random_cube(config.init.gaussians, config.init.random_extent, config.edge_init.opacity, config.run.seed);
+  }
+  if (config.init.groundtruth_depth) {
+    if (!groundtruth_depth) {
+      warn_("init.groundtruth_depth: no ground-truth depth; the Gaussians keep their sampled depths");
+    } else {
+      const size_t moved = place_at_depth(gaussians, camera, *groundtruth_depth);
+      if (moved == 0) warn_("init.groundtruth_depth: no Gaussian projects onto a pixel of known depth");
+    }
   }
   trainer.model().upload(gaussians);
   scene_scale = median_depth(gaussians, Eigen::Isometry3d::Identity());
@@ -489,6 +498,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
 }
 
 void Reconstruction::set_dump_folder(const std::filesystem::path& folder) { state_->dump_folder = folder; }
+void Reconstruction::set_groundtruth_depth(DepthImage depth) { state_->groundtruth_depth = std::move(depth); }
 
 const KnotTrajectory& Reconstruction::trajectory() const { return state_->trajectory; }
 std::vector<shared::GaussianParams> Reconstruction::gaussians() const { return state_->trainer.model().download(); }

@@ -19,6 +19,7 @@
 #include "host/geometry/trajectory.hpp"
 #include "host/gpu/splat_renderer.hpp"
 #include "host/pipeline/config.hpp"
+#include "host/pipeline/scene_init.hpp"
 
 #include <atomic>
 #include <filesystem>
@@ -82,6 +83,9 @@ class Reconstruction {
   // With run.dump_every > 0: every that many iterations, images of the iteration's last window
   // go to this folder (created on first use): iter_NNNNNN_{render,events,synthesised,edges,error}.png.
   void set_dump_folder(const std::filesystem::path& folder);
+  // The ground-truth depth of the first view, used only when the diagnostic init.groundtruth_depth
+  // asks for it (before run()).
+  void set_groundtruth_depth(DepthImage depth);
 
   // The current (or, after a DivergenceError, the last good) state.
   const KnotTrajectory& trajectory() const;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace e2egs::host::pipeline {
 
@@ -38,6 +41,28 @@ std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, d
     g.f_dc = 0.0f;
   }
   return out;
+}
+
+size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const PinholeCamera& camera,
+                      const DepthImage& depth) {
+  if (depth.width != camera.width || depth.height != camera.height || depth.depth.size() != camera.pixels())
+    throw std::invalid_argument(fmt::format("depth image {}x{} ({} values) for a {}x{} camera", depth.width,
+                                            depth.height, depth.depth.size(), camera.width, camera.height));
+  size_t moved = 0;
+  for (shared::GaussianParams& g : gaussians) {
+    const double z = g.mean_z;
+    if (!(z > 0) || !std::isfinite(z)) continue;
+    const double u = camera.fx * g.mean_x / z + camera.cx, v = camera.fy * g.mean_y / z + camera.cy;
+    if (!(u >= 0 && v >= 0 && u < camera.width && v < camera.height)) continue;
+    const double d = depth.depth[size_t(v) * camera.width + size_t(u)];
+    if (!(d > 0) || !std::isfinite(d)) continue;
+    const double ratio = d / z;
+    g.mean_x = float(g.mean_x * ratio), g.mean_y = float(g.mean_y * ratio), g.mean_z = float(d);
+    const float log_ratio = float(std::log(ratio));
+    g.log_scale_x += log_ratio, g.log_scale_y += log_ratio, g.log_scale_z += log_ratio;
+    ++moved;
+  }
+  return moved;
 }
 
 double median_depth(const std::vector<shared::GaussianParams>& gaussians, const Eigen::Isometry3d& T_cw) {

@@ -4,6 +4,7 @@
 // where a new chunk shows what the scene does not yet cover.
 
 #include "host/edges/edge_init.hpp"
+#include "host/gpu/splat_renderer.hpp"
 #include "shaders/splat/splat_shared.h"
 
 #include <Eigen/Geometry>
@@ -19,6 +20,19 @@ std::vector<shared::GaussianParams> to_params(const GaussianInit& init);
 // [-extent, extent]^3, each of scale half the mean spacing (2 extent / count^(1/3)) / 2, opacity
 // `opacity`, grey (f_dc 0). Deterministic in `seed`.
 std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, double opacity, uint64_t seed);
+
+// A depth image of the first view: camera z per pixel, row-major; <= 0 or not finite where unknown.
+struct DepthImage {
+  uint32_t width = 0, height = 0;
+  std::vector<float> depth;
+};
+
+// The diagnostic depth oracle: every Gaussian in front of the camera T_cw = identity whose mean
+// projects into a pixel of known depth slides along its ray to that depth, its scales multiplied
+// by the same ratio, so that its footprint in the first view does not change. Returns how many
+// moved. The camera's size must be the image's.
+size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const PinholeCamera& camera,
+                      const DepthImage& depth);
 
 // Scene scale for the learning rates and densification limits: the median camera depth of the
 // Gaussians seen from T_cw (those in front of it), 1 when none is.

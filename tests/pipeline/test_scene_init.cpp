@@ -11,7 +11,9 @@
 namespace e2egs::testing {
 namespace {
 
+using host::pipeline::DepthImage;
 using host::pipeline::median_depth;
+using host::pipeline::place_at_depth;
 using host::pipeline::random_cube;
 using host::pipeline::to_params;
 
@@ -103,6 +105,67 @@ TEST(SceneInit, MedianDepthCountsOnlyTheGaussiansInFrontOfTheCamera) {
 TEST(SceneInit, MedianDepthIsOneWithoutAGaussianInView) {
   EXPECT_EQ(median_depth({}, Eigen::Isometry3d::Identity()), 1.0);
   EXPECT_EQ(median_depth({at(0, 0, -1), at(1, 1, 0)}, Eigen::Isometry3d::Identity()), 1.0);
+}
+
+TEST(SceneInit, PlaceAtDepthSlidesAlongTheRayAndKeepsTheFootprint) {
+  const host::PinholeCamera camera{100.0f, 90.0f, 15.5f, 11.5f, 32, 24};
+  DepthImage depth{32, 24, std::vector<float>(32 * 24, 0.0f)};
+  for (uint32_t v = 0; v < 24; ++v)
+    for (uint32_t u = 0; u < 32; ++u) depth.depth[v * 32 + u] = 2.0f + 0.1f * float(u) + 0.05f * float(v);
+  depth.depth[5 * 32 + 7] = 0.0f;  // unknown
+  depth.depth[6 * 32 + 8] = std::numeric_limits<float>::quiet_NaN();
+
+  auto at_pixel = [&](double u, double v, double z) {
+    shared::GaussianParams g{};
+    g.mean_x = float((u - camera.cx) / camera.fx * z), g.mean_y = float((v - camera.cy) / camera.fy * z);
+    g.mean_z = float(z);
+    g.log_scale_x = -3.0f, g.log_scale_y = -2.5f, g.log_scale_z = -4.0f;
+    g.rot_w = 1.0f, g.opacity_logit = 0.25f, g.f_dc = -0.5f;
+    return g;
+  };
+  std::vector<shared::GaussianParams> gaussians = {
+      at_pixel(3.4, 2.6, 5.0),    // moves to depth(3, 2)
+      at_pixel(20.9, 17.1, 1.0),  // moves to depth(20, 17)
+      at_pixel(7.5, 5.5, 4.0),    // unknown depth: stays
+      at_pixel(8.5, 6.5, 4.0),    // NaN depth: stays
+      at_pixel(40.0, 5.0, 3.0),   // outside the image: stays
+  };
+  shared::GaussianParams behind = at_pixel(10.0, 10.0, 2.0);
+  behind.mean_x = -behind.mean_x, behind.mean_y = -behind.mean_y, behind.mean_z = -2.0f;  // projects inside, behind
+  gaussians.push_back(behind);
+  const std::vector<shared::GaussianParams> before = gaussians;
+
+  EXPECT_EQ(place_at_depth(gaussians, camera, depth), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const shared::GaussianParams &a = before[i], &b = gaussians[i];
+    const uint32_t u = uint32_t(camera.fx * a.mean_x / a.mean_z + camera.cx);
+    const uint32_t v = uint32_t(camera.fy * a.mean_y / a.mean_z + camera.cy);
+    const double d = depth.depth[v * 32 + u], ratio = d / a.mean_z;
+    EXPECT_FLOAT_EQ(b.mean_z, float(d)) << i;
+    // The same pixel, the same footprint in the first view, nothing else touched.
+    EXPECT_NEAR(b.mean_x / b.mean_z, a.mean_x / a.mean_z, 1e-6) << i;
+    EXPECT_NEAR(b.mean_y / b.mean_z, a.mean_y / a.mean_z, 1e-6) << i;
+    EXPECT_NEAR(b.log_scale_x, a.log_scale_x + std::log(ratio), 1e-5) << i;
+    EXPECT_NEAR(b.log_scale_y, a.log_scale_y + std::log(ratio), 1e-5) << i;
+    EXPECT_NEAR(b.log_scale_z, a.log_scale_z + std::log(ratio), 1e-5) << i;
+    EXPECT_EQ(b.rot_w, a.rot_w);
+    EXPECT_EQ(b.opacity_logit, a.opacity_logit);
+    EXPECT_EQ(b.f_dc, a.f_dc);
+  }
+  for (size_t i = 2; i < gaussians.size(); ++i) {
+    EXPECT_EQ(gaussians[i].mean_x, before[i].mean_x) << i;
+    EXPECT_EQ(gaussians[i].mean_z, before[i].mean_z) << i;
+    EXPECT_EQ(gaussians[i].log_scale_x, before[i].log_scale_x) << i;
+  }
+}
+
+TEST(SceneInit, PlaceAtDepthRejectsADepthImageOfAnotherSize) {
+  std::vector<shared::GaussianParams> gaussians(1);
+  const host::PinholeCamera camera{100.0f, 100.0f, 16.0f, 12.0f, 32, 24};
+  EXPECT_THROW(place_at_depth(gaussians, camera, DepthImage{24, 32, std::vector<float>(24 * 32, 1.0f)}),
+               std::invalid_argument);
+  EXPECT_THROW(place_at_depth(gaussians, camera, DepthImage{32, 24, std::vector<float>(10, 1.0f)}),
+               std::invalid_argument);
 }
 
 }  // namespace

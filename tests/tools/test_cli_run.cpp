@@ -5,6 +5,8 @@
 #include "tests/tools/cli_run.hpp"
 #include "host/geometry/se3.hpp"
 #include "host/geometry/trajectory.hpp"
+#include "host/io/gaussian_ply.hpp"
+#include "host/io/image_io.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -208,6 +210,38 @@ TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
   ASSERT_GE(trajectory.size(), 4u);
   for (size_t k = 1; k <= 3; ++k)
     EXPECT_GT(host::se3_log(trajectory[k].T_world_camera).norm(), 1e-6) << "knot " << k << " never left the identity";
+}
+
+// init.groundtruth_depth (a diagnostic oracle): with nothing optimised, every Gaussian written sits
+// at the simulator's depth of the first view under its pixel.
+TEST(CliRun, GroundTruthDepthPlacesTheInitialGaussians) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() +
+                              " --preset tiny --quiet --set init.groundtruth_depth=true --set init.iterations=0"
+                              " --set tracking.iterations=0 --set mapping.iterations=0 --set mapping.final_iterations=0"
+                              " --set mapping.new_gaussians=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(has(r.output, "groundtruth_depth")) << r.output;  // no warning
+  const host::Image depth = host::read_image(tiny_dataset() / "depth/depth_000000.exr");
+  const auto gaussians = host::read_gaussian_ply(dir / "run/gaussians.ply");
+  const double fx = 130.0, fy = 130.0, cx = 79.5, cy = 59.5;  // assets/scenes/tiny_room.toml
+  size_t checked = 0;
+  for (const auto& g : gaussians) {
+    const double u = fx * g.mean_x / g.mean_z + cx, v = fy * g.mean_y / g.mean_z + cy;
+    if (!(g.mean_z > 0 && u >= 0 && v >= 0 && u < depth.size.width && v < depth.size.height)) continue;
+    const double d = depth.pixels[size_t(v) * depth.size.width + size_t(u)];
+    // A Gaussian on a pixel boundary may round to its neighbour: compare with the pixels around it.
+    double best = std::abs(double(g.mean_z) - d);
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int uu = int(u) + du, vv = int(v) + dv;
+        if (uu >= 0 && vv >= 0 && uu < int(depth.size.width) && vv < int(depth.size.height))
+          best = std::min(best, std::abs(double(g.mean_z) - depth.pixels[size_t(vv) * depth.size.width + size_t(uu)]));
+      }
+    EXPECT_LT(best, 1e-4 * d) << "Gaussian at " << u << ", " << v;
+    ++checked;
+  }
+  EXPECT_GT(checked, gaussians.size() / 2);
 }
 
 TEST(CliRun, TinyRoomRegression) {
