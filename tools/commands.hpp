@@ -30,5 +30,6 @@ void register_edges(CLI::App& app);
 void register_eval(CLI::App& app);
 void register_run(CLI::App& app);
 void register_render(CLI::App& app);
+void register_depth(CLI::App& app);
 
 }  // namespace e2egs::tools

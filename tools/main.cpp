@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   e2egs::tools::register_eval(app);
   e2egs::tools::register_run(app);
   e2egs::tools::register_render(app);
+  e2egs::tools::register_depth(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);

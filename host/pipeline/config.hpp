@@ -60,6 +60,12 @@ struct InitConfig {
   // before it; false: every initial knot starts at the identity and all chunks are fitted at once.
   bool growing = false;
   bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
+  // Depth from events (space sweep, host/pipeline/event_depth.hpp) after the initialisation: the
+  // Gaussians slide along their rays of the first view to the depth the initial knots and the
+  // initial chunks' events give, and the initialisation runs again for event_depth_iterations.
+  bool event_depth = false;
+  uint32_t event_depth_planes = 64;
+  uint32_t event_depth_iterations = 150;
   bool groundtruth_depth = false;  // diagnostic oracle: initial Gaussians at the ground-truth depth of the first view
   bool operator==(const InitConfig&) const = default;
 };

@@ -5,6 +5,7 @@
 #include "host/io/image_io.hpp"
 #include "host/pipeline/chunking.hpp"
 #include "host/pipeline/event_data.hpp"
+#include "host/pipeline/event_depth.hpp"
 #include "host/pipeline/scene_init.hpp"
 #include "host/train/pose_adam.hpp"
 #include "host/train/splat_trainer.hpp"
@@ -77,6 +78,7 @@ struct Reconstruction::State {
   void initialise(const std::function<void(const std::string&)>& warn);
   Eigen::Isometry3d extrapolated_knot(size_t k) const;
   void seed_at_constant_velocity(size_t k);
+  void place_at_event_depth(size_t init_chunks);
   void add_tracking_knot(size_t chunk);
   void insert_gaussians(size_t chunk);
   void run_stage(const StageSpec& spec);
@@ -111,6 +113,7 @@ struct Reconstruction::State {
   std::vector<LossSample> losses;
   uint32_t iterations_done = 0, iterations_planned = 0;
   uint32_t last_window_index = 0;
+  size_t event_depth_pixels = 0, event_depth_moved = 0;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -123,7 +126,7 @@ struct Reconstruction::State {
 uint32_t Reconstruction::State::planned_iterations() const {
   const Config& c = config;
   const size_t n = chunks(), init = std::min<size_t>(c.init.chunks, n);
-  uint64_t total = c.init.iterations;
+  uint64_t total = c.init.iterations + (c.init.event_depth ? c.init.event_depth_iterations : 0);
   for (size_t chunk = init; chunk < n; ++chunk) {
     total += c.tracking.iterations;
     if (c.mapping.every > 0 && (chunk + 1 - init) % c.mapping.every == 0) total += c.mapping.iterations;
@@ -227,6 +230,25 @@ Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
 void Reconstruction::State::seed_at_constant_velocity(size_t k) {
   trajectory.set_knot(k, extrapolated_knot(k));
   pose_adam.reset(k);
+}
+
+void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
+  // Knot 0 is the identity (the first view), the frame place_at_depth works in.
+  const auto [first, last] = events.index_range(boundaries[0], boundaries[init_chunks]);
+  EventDepthSettings sweep;
+  sweep.depth_min = config.init.depth_min;
+  sweep.depth_max = config.init.depth_max;
+  sweep.planes = config.init.event_depth_planes;
+  const EventDepthResult swept = event_depth(
+      events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, trajectory.knot(0), sweep);
+  std::vector<shared::GaussianParams> gaussians = trainer.model().download();
+  const size_t moved = swept.pixels_kept > 0 ? place_at_depth(gaussians, camera, swept.depth) : 0;
+  if (warn && moved == 0)
+    warn(fmt::format("init.event_depth: the sweep kept {} of {} pixels and moved no Gaussian (too little parallax?)",
+                     swept.pixels_kept, camera.pixels()));
+  trainer.model().upload(gaussians);
+  event_depth_pixels = swept.pixels_kept;
+  event_depth_moved = moved;
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
@@ -472,6 +494,12 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   } else {
     s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
                  c.init.constant_velocity});
+  }
+  if (c.init.event_depth) {
+    s.place_at_event_depth(init_chunks);
+    StageSpec spec{"init", 0, init_chunks - 1, c.init.event_depth_iterations, true, 1, init_chunks, c.lr.pose};
+    spec.schedule_offset = c.init.iterations;
+    s.run_stage(spec);
   }
   for (size_t chunk = init_chunks; chunk < n; ++chunk) {
     s.current_chunk = chunk;

@@ -53,8 +53,9 @@ size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const Pinh
     const double z = g.mean_z;
     if (!(z > 0) || !std::isfinite(z)) continue;
     const double u = camera.fx * g.mean_x / z + camera.cx, v = camera.fy * g.mean_y / z + camera.cy;
-    if (!(u >= 0 && v >= 0 && u < camera.width && v < camera.height)) continue;
-    const double d = depth.depth[size_t(v) * camera.width + size_t(u)];
+    // Integer coordinates are pixel centres (as the rasteriser has them).
+    if (!(u >= -0.5 && v >= -0.5 && u < camera.width - 0.5 && v < camera.height - 0.5)) continue;
+    const double d = depth.depth[size_t(std::lround(v)) * camera.width + size_t(std::lround(u))];
     if (!(d > 0) || !std::isfinite(d)) continue;
     const double ratio = d / z;
     g.mean_x = float(g.mean_x * ratio), g.mean_y = float(g.mean_y * ratio), g.mean_z = float(d);

@@ -124,11 +124,11 @@ TEST(SceneInit, PlaceAtDepthSlidesAlongTheRayAndKeepsTheFootprint) {
     return g;
   };
   std::vector<shared::GaussianParams> gaussians = {
-      at_pixel(3.4, 2.6, 5.0),    // moves to depth(3, 2)
-      at_pixel(20.9, 17.1, 1.0),  // moves to depth(20, 17)
-      at_pixel(7.5, 5.5, 4.0),    // unknown depth: stays
-      at_pixel(8.5, 6.5, 4.0),    // NaN depth: stays
-      at_pixel(40.0, 5.0, 3.0),   // outside the image: stays
+      at_pixel(3.4, 2.4, 5.0),    // moves to depth(3, 2): integer coordinates are pixel centres
+      at_pixel(20.6, 16.7, 1.0),  // moves to depth(21, 17)
+      at_pixel(7.2, 4.8, 4.0),    // unknown depth: stays
+      at_pixel(8.3, 6.1, 4.0),    // NaN depth: stays
+      at_pixel(31.6, 5.0, 3.0),   // outside the image: stays
   };
   shared::GaussianParams behind = at_pixel(10.0, 10.0, 2.0);
   behind.mean_x = -behind.mean_x, behind.mean_y = -behind.mean_y, behind.mean_z = -2.0f;  // projects inside, behind
@@ -138,8 +138,8 @@ TEST(SceneInit, PlaceAtDepthSlidesAlongTheRayAndKeepsTheFootprint) {
   EXPECT_EQ(place_at_depth(gaussians, camera, depth), 2u);
   for (size_t i = 0; i < 2; ++i) {
     const shared::GaussianParams &a = before[i], &b = gaussians[i];
-    const uint32_t u = uint32_t(camera.fx * a.mean_x / a.mean_z + camera.cx);
-    const uint32_t v = uint32_t(camera.fy * a.mean_y / a.mean_z + camera.cy);
+    const long u = std::lround(camera.fx * a.mean_x / a.mean_z + camera.cx);
+    const long v = std::lround(camera.fy * a.mean_y / a.mean_z + camera.cy);
     const double d = depth.depth[v * 32 + u], ratio = d / a.mean_z;
     EXPECT_FLOAT_EQ(b.mean_z, float(d)) << i;
     // The same pixel, the same footprint in the first view, nothing else touched.

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -228,13 +229,13 @@ TEST(CliRun, GroundTruthDepthPlacesTheInitialGaussians) {
   size_t checked = 0;
   for (const auto& g : gaussians) {
     const double u = fx * g.mean_x / g.mean_z + cx, v = fy * g.mean_y / g.mean_z + cy;
-    if (!(g.mean_z > 0 && u >= 0 && v >= 0 && u < depth.size.width && v < depth.size.height)) continue;
-    const double d = depth.pixels[size_t(v) * depth.size.width + size_t(u)];
+    if (!(g.mean_z > 0 && u >= 0 && v >= 0 && u < depth.size.width - 1 && v < depth.size.height - 1)) continue;
+    const double d = depth.pixels[size_t(std::lround(v)) * depth.size.width + size_t(std::lround(u))];
     // A Gaussian on a pixel boundary may round to its neighbour: compare with the pixels around it.
     double best = std::abs(double(g.mean_z) - d);
     for (int dv = -1; dv <= 1; ++dv)
       for (int du = -1; du <= 1; ++du) {
-        const int uu = int(u) + du, vv = int(v) + dv;
+        const int uu = int(std::lround(u)) + du, vv = int(std::lround(v)) + dv;
         if (uu >= 0 && vv >= 0 && uu < int(depth.size.width) && vv < int(depth.size.height))
           best = std::min(best, std::abs(double(g.mean_z) - depth.pixels[size_t(vv) * depth.size.width + size_t(uu)]));
       }
