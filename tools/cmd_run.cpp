@@ -247,6 +247,14 @@ int run(const RunOptions& o) {
     status = 3;
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
+  if (const auto& motion = reconstruction.initial_motion()) {
+    const double chunk = reconstruction.boundaries()[1] - reconstruction.boundaries()[0];
+    note(fmt::format("init.motion sweep: {} sweeps, focus {:.4f} (no motion {:.4f}); per chunk translation "
+                     "[{:.5f} {:.5f} {:.5f}], rotation [{:.4f} {:.4f} {:.4f}] deg",
+                     motion->evaluations, motion->focus, motion->still_focus, chunk * motion->twist[0],
+                     chunk * motion->twist[1], chunk * motion->twist[2], chunk * motion->twist[3] * 180 / M_PI,
+                     chunk * motion->twist[4] * 180 / M_PI, chunk * motion->twist[5] * 180 / M_PI));
+  }
   run_context.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   host::pipeline::write_state(o.out, reconstruction, config);
   if (status == 0) {

@@ -23,6 +23,7 @@ namespace e2egs::host::pipeline {
 
 enum class WindowMode { Time, Count };
 enum class InitMode { Edge, Random };
+enum class InitMotion { Identity, Sweep };
 enum class LossLog { LinLog, Log };
 
 struct ChunkConfig {
@@ -64,6 +65,10 @@ struct InitConfig {
   // Gaussians slide along their rays of the first view to the depth the initial knots and the
   // initial chunks' events give, and the initialisation runs again for event_depth_iterations.
   bool event_depth = false;
+  // The initial knots: all at the identity (IncEventGS), or at the constant velocity whose rays
+  // meet best in a space sweep of the initial chunks (host/pipeline/sweep_motion.hpp).
+  InitMotion motion = InitMotion::Identity;
+  uint32_t motion_evaluations = 600;
   uint32_t event_depth_planes = 64;
   uint32_t event_depth_iterations = 150;
   bool groundtruth_depth = false;  // diagnostic oracle: initial Gaussians at the ground-truth depth of the first view

@@ -30,6 +30,7 @@ using Choices = std::array<std::pair<const char*, E>, N>;
 
 inline constexpr Choices<WindowMode, 2> kWindowModes{{{"time", WindowMode::Time}, {"count", WindowMode::Count}}};
 inline constexpr Choices<InitMode, 2> kInitModes{{{"edge", InitMode::Edge}, {"random", InitMode::Random}}};
+inline constexpr Choices<InitMotion, 2> kInitMotions{{{"identity", InitMotion::Identity}, {"sweep", InitMotion::Sweep}}};
 inline constexpr Choices<LossLog, 2> kLossLogs{{{"linlog", LossLog::LinLog}, {"log", LossLog::Log}}};
 inline constexpr Choices<PatchThresholdRule, 3> kRules{{{"otsu_noise_floor", PatchThresholdRule::OtsuNoiseFloor},
                                                         {"otsu", PatchThresholdRule::Otsu},
@@ -81,6 +82,11 @@ void visit_config(C& c, V& v) {
             "constant velocity; false: all initial chunks at once, every knot from the identity (IncEventGS)");
   v.boolean("groundtruth_poses", c.init.groundtruth_poses,
             "diagnostic oracle: the initial knots from the ground truth, relative to the first (not pose-free)");
+  v.choice("motion", c.init.motion, kInitMotions,
+           "the initial knots: \"identity\" (IncEventGS), or \"sweep\": at the constant velocity under which the "
+           "initial chunks' event rays meet best in a space sweep of the first view");
+  v.integer("motion_evaluations", c.init.motion_evaluations, {1, 1000000},
+            "sweeps the \"sweep\" motion search may evaluate");
   v.boolean("event_depth", c.init.event_depth,
             "after the initialisation, the Gaussians slide along their rays of the first view to the depth a space "
             "sweep of the initial chunks' events gives at the initial knots (EMVS), and the initialisation runs again");

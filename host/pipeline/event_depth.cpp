@@ -66,7 +66,8 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
   std::vector<float> dsi(pixels * s.planes, 0.0f);
   Eigen::Isometry3d T_ref_event = Eigen::Isometry3d::Identity();
   double pose_time = -INFINITY;
-  for (size_t e = first; e < last; ++e) {
+  const size_t stride = std::max<uint32_t>(1, s.event_stride);
+  for (size_t e = first; e < last; e += stride) {
     if (std::abs(events.t[e] - pose_time) > kPoseInterval) {
       pose_time = events.t[e];
       T_ref_event = T_cw_reference * pose_at(pose_time).inverse(Eigen::Isometry);
@@ -110,6 +111,21 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
     }
     result.votes[p] = dsi[best * pixels + p];
     inverse_depth[p] = w_far + (best + offset) * step;
+  }
+
+  double sum = 0.0, sum_squares = 0.0;
+  for (float v : result.votes) sum += v, sum_squares += double(v) * v;
+  result.focus = sum > 0 ? sum_squares / sum : 0.0;
+  {
+    double vs = 0, vss = 0, ds = 0, dss = 0;
+    for (size_t p = 0; p < pixels; ++p) {
+      double col = 0;
+      for (uint32_t i = 0; i < s.planes; ++i) { const double v = dsi[i * pixels + p]; vs += v; vss += v * v; col += v; }
+      const double d = result.votes[p] - col / s.planes;
+      ds += col; dss += d * d;
+    }
+    result.focus_volume = vs > 0 ? vss / vs : 0;
+    result.focus_distinct = ds > 0 ? dss / ds * s.planes : 0;
   }
 
   // Keep the ridges: strong enough against the whole image and against the neighbourhood.

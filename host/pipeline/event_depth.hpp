@@ -29,6 +29,7 @@ struct EventDepthSettings {
   uint32_t local_radius = 3;
   double local_margin = 1.0;
   uint32_t median_radius = 1;  // the kept depths are median-filtered over (2 r + 1)^2 (0: off)
+  uint32_t event_stride = 1;   // every this many-th event votes (a cheaper sweep for a search)
 };
 
 struct EventDepthResult {
@@ -36,6 +37,10 @@ struct EventDepthResult {
   std::vector<float> votes;  // the winning plane's vote count per pixel
   size_t events_used = 0;    // events whose ray met at least one plane inside the image
   size_t pixels_kept = 0;
+  // How tightly the rays meet: sum of votes^2 / sum of votes over the per-pixel maxima (the
+  // vote-weighted mean count of a pixel's best plane). Higher when the poses are right.
+  double focus = 0.0;
+  double focus_distinct = 0.0, focus_volume = 0.0;  // EXPERIMENT
 };
 
 // `pose_at(t)` gives the world-to-camera pose at an event time; the DSI lives in the reference

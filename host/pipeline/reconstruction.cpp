@@ -7,6 +7,7 @@
 #include "host/pipeline/event_data.hpp"
 #include "host/pipeline/event_depth.hpp"
 #include "host/pipeline/scene_init.hpp"
+#include "host/pipeline/sweep_motion.hpp"
 #include "host/train/pose_adam.hpp"
 #include "host/train/splat_trainer.hpp"
 
@@ -114,6 +115,8 @@ struct Reconstruction::State {
   uint32_t iterations_done = 0, iterations_planned = 0;
   uint32_t last_window_index = 0;
   size_t event_depth_pixels = 0, event_depth_moved = 0;
+  bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
+  std::optional<SweepMotionResult> initial_motion;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -126,7 +129,7 @@ struct Reconstruction::State {
 uint32_t Reconstruction::State::planned_iterations() const {
   const Config& c = config;
   const size_t n = chunks(), init = std::min<size_t>(c.init.chunks, n);
-  uint64_t total = c.init.iterations + (c.init.event_depth ? c.init.event_depth_iterations : 0);
+  uint64_t total = c.init.iterations + (c.init.event_depth && !knots_known ? c.init.event_depth_iterations : 0);
   for (size_t chunk = init; chunk < n; ++chunk) {
     total += c.tracking.iterations;
     if (c.mapping.every > 0 && (chunk + 1 - init) % c.mapping.every == 0) total += c.mapping.iterations;
@@ -184,6 +187,22 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
       T_cw = (T_wc0.inverse(Eigen::Isometry) * groundtruth->pose_at(boundaries[k], OutOfRange::Clamp)).inverse(Eigen::Isometry);
     }
     trajectory.add_knot(boundaries[k], T_cw);
+  }
+  knots_known = oracle;
+  if (config.init.motion == InitMotion::Sweep && !oracle) {
+    const auto [first, last] = events.index_range(boundaries[0], boundaries[init_chunks]);
+    SweepMotionSettings search;
+    search.sweep.depth_min = config.init.depth_min;
+    search.sweep.depth_max = config.init.depth_max;
+    search.sweep.planes = 32;
+    // About 50k rays an evaluation: the focus of a few hundred sweeps, not the depth, is wanted.
+    search.sweep.event_stride = std::max<uint32_t>(1, uint32_t((last - first) / 50000));
+    search.unit = boundaries[1] - boundaries[0];
+    search.max_evaluations = config.init.motion_evaluations;
+    initial_motion = sweep_motion(events, first, last, camera, boundaries[0], search);
+    for (size_t k = 1; k <= init_chunks; ++k)
+      trajectory.set_knot(k, se3_exp((boundaries[k] - boundaries[0]) * initial_motion->twist));
+    knots_known = true;
   }
 
   std::vector<shared::GaussianParams> gaussians;
@@ -480,6 +499,9 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   s.initialise(warn);
   const size_t n = s.chunks();
   const size_t init_chunks = s.trajectory.size() - 1;
+  // With informative initial knots the depth can be swept before the initialisation; from the
+  // identity only after it has moved the knots, and the initialisation then runs again.
+  if (c.init.event_depth && s.knots_known) s.place_at_event_depth(init_chunks);
 
   if (c.init.growing && !c.init.groundtruth_poses) {
     uint32_t done = 0;
@@ -495,7 +517,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
     s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
                  c.init.constant_velocity});
   }
-  if (c.init.event_depth) {
+  if (c.init.event_depth && !s.knots_known) {
     s.place_at_event_depth(init_chunks);
     StageSpec spec{"init", 0, init_chunks - 1, c.init.event_depth_iterations, true, 1, init_chunks, c.lr.pose};
     spec.schedule_offset = c.init.iterations;
@@ -535,6 +557,7 @@ SplatImages Reconstruction::render_at(double t) {
 }
 const std::vector<double>& Reconstruction::boundaries() const { return state_->boundaries; }
 const std::vector<StageStatistics>& Reconstruction::stages() const { return state_->stages; }
+const std::optional<SweepMotionResult>& Reconstruction::initial_motion() const { return state_->initial_motion; }
 const std::vector<LossSample>& Reconstruction::losses() const { return state_->losses; }
 uint32_t Reconstruction::total_iterations() const { return state_->iterations_done; }
 uint64_t Reconstruction::events_used() const { return state_->events_used; }

@@ -20,6 +20,7 @@
 #include "host/gpu/splat_renderer.hpp"
 #include "host/pipeline/config.hpp"
 #include "host/pipeline/scene_init.hpp"
+#include "host/pipeline/sweep_motion.hpp"
 
 #include <atomic>
 #include <filesystem>
@@ -94,6 +95,8 @@ class Reconstruction {
   SplatImages render_at(double t);
   const std::vector<double>& boundaries() const;
   const std::vector<StageStatistics>& stages() const;
+  // What init.motion = "sweep" found (after run() has started), or nothing.
+  const std::optional<SweepMotionResult>& initial_motion() const;
   const std::vector<LossSample>& losses() const;
   uint32_t total_iterations() const;
   uint64_t events_used() const;

@@ -1,10 +1,14 @@
 // The space sweep (EMVS) that gives the first view's depth from events at known poses: points at
 // known depths, seen by a camera that steps sideways, fire events along their image tracks; the
-// sweep must find their depths, and must keep nothing when the camera only rotates.
+// sweep must find their depths, and must keep nothing when the camera only rotates. And the
+// Nelder-Mead search the motion sweep (host/pipeline/sweep_motion.hpp) runs; the motion sweep
+// itself is tested on the simulated room (tests/tools/test_cli_run.cpp), where its events are
+// those of real edges.
 
 #include "host/pipeline/event_depth.hpp"
 
 #include "host/geometry/se3.hpp"
+#include "host/pipeline/sweep_motion.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,6 +22,7 @@ namespace {
 using host::pipeline::event_depth;
 using host::pipeline::EventDepthResult;
 using host::pipeline::EventDepthSettings;
+using host::pipeline::nelder_mead;
 
 const host::PinholeCamera kCamera{100.0f, 100.0f, 47.5f, 35.5f, 96, 72};
 
@@ -48,14 +53,14 @@ Scene make_scene(double baseline, double rotation_deg, uint64_t seed) {
     scene.points.push_back(z * Eigen::Vector3d((u(rng) - kCamera.cx) / kCamera.fx, (v(rng) - kCamera.cy) / kCamera.fy, 1.0));
   }
   std::uniform_int_distribution<int> noise_x(0, kCamera.width - 1), noise_y(0, kCamera.height - 1);
-  std::uniform_int_distribution<int> noise_every(0, 9);
-  for (int step = 0; step <= 200; ++step) {
-    const double t = step * 0.0005;
+  std::uniform_int_distribution<int> noise_every(0, 49);
+  for (int step = 0; step <= 1000; ++step) {
+    const double t = step * 0.0001;
     const Eigen::Isometry3d T_cw = camera_at(t, baseline, rotation_deg);
-    for (const Eigen::Vector3d& X : scene.points) {
-      const Eigen::Vector3d x = T_cw * X;
+    for (size_t i = 0; i < scene.points.size(); ++i) {
+      const Eigen::Vector3d x = T_cw * scene.points[i];
       const long px = std::lround(kCamera.fx * x.x() / x.z() + kCamera.cx), py = std::lround(kCamera.fy * x.y() / x.z() + kCamera.cy);
-      if (px >= 0 && py >= 0 && px < long(kCamera.width) && py < long(kCamera.height))
+      if (step % 5 == 0 && px >= 0 && py >= 0 && px < long(kCamera.width) && py < long(kCamera.height))
         scene.events.push_back(t, uint16_t(px), uint16_t(py), 1);
       if (noise_every(rng) == 0) scene.events.push_back(t, uint16_t(noise_x(rng)), uint16_t(noise_y(rng)), -1);
     }
@@ -142,6 +147,22 @@ TEST(EventDepth, RejectsBadSettings) {
   EXPECT_THROW(event_depth(none, 0, 0, kCamera, identity, Eigen::Isometry3d::Identity(), inverted), std::invalid_argument);
   EXPECT_THROW(event_depth(none, 0, 0, host::PinholeCamera{}, identity, Eigen::Isometry3d::Identity(), {}),
                std::invalid_argument);
+}
+
+TEST(NelderMead, MinimisesTheRosenbrockValley) {
+  auto rosenbrock = [](const Eigen::VectorXd& x) {
+    return 100.0 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1.0 - x[0], 2);
+  };
+  double value = 0.0;
+  uint32_t calls = 0;
+  const Eigen::VectorXd x = nelder_mead(rosenbrock, Eigen::Vector2d(-1.2, 1.0), Eigen::Vector2d(0.5, 0.5), 2000, &value, &calls);
+  EXPECT_NEAR(x[0], 1.0, 1e-3);
+  EXPECT_NEAR(x[1], 1.0, 2e-3);
+  EXPECT_LT(value, 1e-6);
+  EXPECT_LE(calls, 2000u);
+  // A non-finite value counts as worse than any finite one.
+  auto walled = [](const Eigen::VectorXd& p) { return p[0] < 0 ? NAN : (p[0] - 2) * (p[0] - 2); };
+  EXPECT_NEAR(nelder_mead(walled, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Constant(1, 1.0), 200)[0], 2.0, 1e-3);
 }
 
 }  // namespace

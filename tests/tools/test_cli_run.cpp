@@ -245,6 +245,31 @@ TEST(CliRun, GroundTruthDepthPlacesTheInitialGaussians) {
   EXPECT_GT(checked, gaussians.size() / 2);
 }
 
+// init.motion = "sweep": with nothing optimised, the initial knots are the sweep's constant
+// velocity, and on the room that is the camera's motion (measured: 3.96 cm and 0.52 degrees a
+// chunk against 4.22 cm and 0.51; direction cosine 0.91, rotation error 0.06-0.10 degrees).
+TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() +
+                              " --preset tiny --quiet --set init.motion=sweep --set init.iterations=0"
+                              " --set tracking.iterations=0 --set mapping.iterations=0 --set mapping.final_iterations=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(read_text(dir / "run/log.txt"), "init.motion sweep:"));
+  const host::Trajectory estimate = host::read_tum(dir / "run/trajectory.txt");
+  const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
+  ASSERT_GE(estimate.size(), 4u);
+  for (size_t k = 1; k <= 3; ++k) {
+    const double t0 = estimate[k - 1].t, t1 = estimate[k].t;
+    const Eigen::Isometry3d step = estimate[k - 1].T_world_camera.inverse(Eigen::Isometry) * estimate[k].T_world_camera;
+    const Eigen::Isometry3d true_step = truth.pose_at(t0).inverse(Eigen::Isometry) * truth.pose_at(t1);
+    const Eigen::Vector3d t = step.translation(), g = true_step.translation();
+    EXPECT_GT(t.dot(g) / (t.norm() * g.norm()), 0.8) << "chunk " << k << ": " << t.transpose() << " against " << g.transpose();
+    EXPECT_NEAR(t.norm() / g.norm(), 1.0, 0.25) << "chunk " << k;
+    const double rotation_error = Eigen::AngleAxisd(true_step.linear().transpose() * step.linear()).angle() * 180 / M_PI;
+    EXPECT_LT(rotation_error, 0.25) << "chunk " << k << ", degrees";
+  }
+}
+
 TEST(CliRun, TinyRoomRegression) {
   TempDir dir;
   const fs::path out = dir / "run";
