@@ -140,6 +140,11 @@ void visit_config(C& c, V& v) {
   v.real("lr_pose", c.tracking.lr_pose, {0, 10, true}, "Adam learning rate of the tracked pose");
   v.boolean("constant_velocity", c.tracking.constant_velocity,
             "seed the new knot by constant velocity; false: a copy of the previous knot");
+  v.boolean("sweep", c.tracking.sweep,
+            "before the photometric iterations, move the new knot to where the rays of the last sweep_chunks chunks' "
+            "events meet best in a space sweep (the prior then centres on it)");
+  v.integer("sweep_chunks", c.tracking.sweep_chunks, {1, 1000}, "chunks of events in the tracking sweep");
+  v.integer("sweep_evaluations", c.tracking.sweep_evaluations, {1, 1000000}, "sweeps the tracking search may evaluate");
   v.real("prior_weight", c.tracking.prior_weight, {0, 1e12},
          "weight of the constant-velocity prior on the tracked knot, 1/2 w sum (xi_i / sigma_i)^2 over "
          "xi = Log(T T_cv^-1) in the camera frame, in loss units; 0: off (IncEventGS)");
@@ -167,7 +172,9 @@ void visit_config(C& c, V& v) {
   v.real("rotation", c.lr.rotation, {0, 10, true}, "quaternions");
   v.real("opacity", c.lr.opacity, {0, 10, true}, "opacity logits");
   v.real("f_dc", c.lr.f_dc, {0, 10, true}, "DC colour coefficients");
-  v.real("pose", c.lr.pose, {0, 10, true}, "pose knots");
+  v.real("pose", c.lr.pose, {0, 10},
+         "pose knots in the initialisation and bundle adjustment (0: they keep the poses the motion sweep and "
+         "tracking give)");
 
   v.section("densify", "densification and pruning (3DGS rules)");
   v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "

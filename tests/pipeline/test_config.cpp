@@ -97,7 +97,8 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { parse_config("[loss]\nedge_weighted = 1\n", "c.toml"); }, {"'loss.edge_weighted' must be true or false"});
   expect_error([] { parse_config("[loss]\nbeta = \"big\"\n", "c.toml"); }, {"'loss.beta' must be a number"});
   expect_error([] { parse_config("[loss]\nlambda = 2\n", "c.toml"); }, {"c.toml:2:", "'loss.lambda' must be in [0, 1], got 2"});
-  expect_error([] { parse_config("[lr]\npose = 0\n", "c.toml"); }, {"'lr.pose' must be in (0, 10], got 0"});
+  expect_error([] { parse_config("[lr]\nmeans = 0\n", "c.toml"); }, {"'lr.means' must be in (0, 10], got 0"});
+  expect_error([] { parse_config("[lr]\npose = -1\n", "c.toml"); }, {"'lr.pose' must be in [0, 10], got -1"});
   expect_error([] { parse_config("[edges]\noverlap = 1.0\n", "c.toml"); }, {"'edges.overlap' must be in [0, 1), got 1"});
   expect_error([] { parse_config("[init]\ngaussians = 0\n", "c.toml"); }, {"'init.gaussians' must be in [1, 100000000], got 0"});
   expect_error([] { parse_config("[run]\nseed = -1\n", "c.toml"); }, {"'run.seed' must be >= 0, got -1"});
