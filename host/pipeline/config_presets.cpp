@@ -36,6 +36,10 @@ depth_max = 6.0
 # Edge Gaussians start with random contrast, the rest a uniform grey on a grey background, so
 # that only edges make events before anything is learnt.
 f_dc_spread = 1.0
+# The initial knots at the velocity whose event rays meet best in a space sweep, not at the
+# identity: from the identity the event loss lands in a mirrored or pan-for-step motion (README,
+# "Pose-free reconstruction"); the sweep finds the motion to 0.1 degrees and 7% a chunk.
+motion = "sweep"
 
 [edge_init]
 tile = 16
@@ -61,7 +65,9 @@ final_iterations = 100
 new_gaussians = 100
 
 [lr]
-pose = 1e-3
+# Bundle adjustment keeps the poses the sweep and tracking give: moving them against a map whose
+# depths are still the prior's samples trades a sideways step for a pan (README).
+pose = 0.0
 
 [densify]
 every = 50

@@ -46,7 +46,7 @@ const fs::path& tiny_dataset() {
 // A schedule small enough for a reproducibility check, not for accuracy.
 const char* kQuick =
     " --preset tiny --quiet --set init.iterations=12 --set tracking.iterations=4 --set mapping.iterations=6"
-    " --set mapping.final_iterations=6 --set densify.every=5 --set densify.until=6";
+    " --set mapping.final_iterations=6 --set densify.every=5 --set densify.until=6 --set init.motion_evaluations=40";
 
 TEST(CliRun, RejectsBadInputWithOneLine) {
   TempDir dir;
@@ -181,6 +181,7 @@ TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
   TempDir dir;
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
                               " --set init.constant_velocity=true --set mapping.iterations=0"
+                              " --set init.motion=identity --set lr.pose=1e-3"
                               " --set mapping.final_iterations=0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
@@ -200,7 +201,8 @@ TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
 TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
   TempDir dir;
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                              " --set init.growing=true --set mapping.iterations=0 --set mapping.final_iterations=0");
+                              " --set init.growing=true --set mapping.iterations=0 --set mapping.final_iterations=0"
+                              " --set init.motion=identity --set lr.pose=1e-3");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
   const nlohmann::json& init = m["stages"][0];
