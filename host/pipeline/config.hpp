@@ -117,12 +117,6 @@ struct TrackingConfig {
   uint32_t iterations = 201;
   double lr_pose = 1e-4;
   bool constant_velocity = true;
-  // Before the photometric iterations, the new knot moves to where the rays of the last
-  // sweep_chunks chunks' events meet best (host/pipeline/sweep_motion.hpp); the prior then
-  // centres on it.
-  bool sweep = false;
-  uint32_t sweep_chunks = 3;
-  uint32_t sweep_evaluations = 150;
   // Constant-velocity prior on the tracked knot: weight / sigma^2 per axis of Log(T T_cv^-1) in the
   // camera frame, in loss units (0: off, as in IncEventGS).
   double prior_weight = 0.0;

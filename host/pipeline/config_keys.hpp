@@ -140,11 +140,6 @@ void visit_config(C& c, V& v) {
   v.real("lr_pose", c.tracking.lr_pose, {0, 10, true}, "Adam learning rate of the tracked pose");
   v.boolean("constant_velocity", c.tracking.constant_velocity,
             "seed the new knot by constant velocity; false: a copy of the previous knot");
-  v.boolean("sweep", c.tracking.sweep,
-            "before the photometric iterations, move the new knot to where the rays of the last sweep_chunks chunks' "
-            "events meet best in a space sweep (the prior then centres on it)");
-  v.integer("sweep_chunks", c.tracking.sweep_chunks, {1, 1000}, "chunks of events in the tracking sweep");
-  v.integer("sweep_evaluations", c.tracking.sweep_evaluations, {1, 1000000}, "sweeps the tracking search may evaluate");
   v.real("prior_weight", c.tracking.prior_weight, {0, 1e12},
          "weight of the constant-velocity prior on the tracked knot, 1/2 w sum (xi_i / sigma_i)^2 over "
          "xi = Log(T T_cv^-1) in the camera frame, in loss units; 0: off (IncEventGS)");

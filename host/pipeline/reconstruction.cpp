@@ -117,7 +117,6 @@ struct Reconstruction::State {
   size_t event_depth_pixels = 0, event_depth_moved = 0;
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
-  Vector6d tracking_twist = Vector6d::Zero();  // the last tracking sweep's velocity (per second)
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -201,7 +200,6 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
     search.unit = boundaries[1] - boundaries[0];
     search.max_evaluations = config.init.motion_evaluations;
     initial_motion = sweep_motion(events, first, last, camera, boundaries[0], search);
-    tracking_twist = initial_motion->twist;
     for (size_t k = 1; k <= init_chunks; ++k)
       trajectory.set_knot(k, se3_exp((boundaries[k] - boundaries[0]) * initial_motion->twist));
     knots_known = true;
@@ -275,30 +273,8 @@ void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
   const size_t k = chunk + 1;  // the knot at the chunk's end, after knots 0..chunk
   trajectory.add_knot(boundaries[k], trajectory.knot(k - 1));
-  Eigen::Isometry3d next = extrapolated_knot(k);
+  const Eigen::Isometry3d next = extrapolated_knot(k);
   trajectory.set_knot(k, next);
-  if (config.tracking.sweep) {
-    const size_t first_chunk = chunk + 1 >= config.tracking.sweep_chunks ? chunk + 1 - config.tracking.sweep_chunks : 0;
-    const auto [first, last] = events.index_range(boundaries[first_chunk], boundaries[k]);
-    if (last - first >= 2) {
-      // The window's constant velocity, in the frame of its first knot (a sweep sees only relative
-      // poses), warm-started from the previous window's; the new knot continues knot k - 1 at it.
-      SweepMotionSettings search;
-      search.sweep.depth_min = config.init.depth_min;
-      search.sweep.depth_max = config.init.depth_max;
-      search.sweep.planes = 32;
-      search.sweep.event_stride = std::max<uint32_t>(1, uint32_t((last - first) / 50000));
-      search.unit = boundaries[k] - boundaries[k - 1];
-      search.translation_step = 0.25 * std::max(1e-3, tracking_twist.head<3>().norm() * search.unit);
-      search.rotation_step_deg = 0.25 * std::max(0.05, tracking_twist.tail<3>().norm() * search.unit * 180 / M_PI);
-      search.initial_twist = tracking_twist;
-      search.restarts = 1;
-      search.max_evaluations = config.tracking.sweep_evaluations;
-      tracking_twist = sweep_motion(events, first, last, camera, boundaries[first_chunk], search).twist;
-      next = se3_exp((boundaries[k] - boundaries[k - 1]) * tracking_twist) * trajectory.knot(k - 1);
-      trajectory.set_knot(k, next);
-    }
-  }
   constant_velocity_seed = next;
   pose_adam.reset(k);
 }

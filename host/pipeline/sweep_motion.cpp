@@ -73,7 +73,7 @@ SweepMotionResult sweep_motion(const EventStream& events, size_t first, size_t l
   auto twist_of = [&](const Eigen::VectorXd& z) {
     Vector6d xi;
     xi << z.head<3>() * s.translation_step, z.tail<3>() * rotation_step;
-    return Vector6d(s.initial_twist + xi / s.unit);
+    return Vector6d(xi / s.unit);
   };
   const double t_reference =
       last > first ? events.t[first] + s.reference_fraction * (events.t[last - 1] - events.t[first]) : t0;
@@ -85,7 +85,7 @@ SweepMotionResult sweep_motion(const EventStream& events, size_t first, size_t l
   SweepMotionResult result;
   result.still_focus = focus_of(Vector6d::Zero());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(6);
-  double value = s.initial_twist.isZero() ? -result.still_focus : -focus_of(s.initial_twist), step = 1.0;
+  double value = -result.still_focus, step = 1.0;
   uint32_t used = 1;
   for (uint32_t round = 0; round <= s.restarts && used < s.max_evaluations; ++round, step *= 0.5) {
     uint32_t calls = 0;

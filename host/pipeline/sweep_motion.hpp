@@ -24,7 +24,6 @@ struct SweepMotionSettings {
   // The swept view, as a fraction of the events' span: the middle keeps the warps symmetric in
   // time (from the first view, a spurious roll and forward motion focus better than the truth).
   double reference_fraction = 0.5;
-  Vector6d initial_twist = Vector6d::Zero();  // where the search starts (per second)
 };
 
 struct SweepMotionResult {
