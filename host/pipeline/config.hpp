@@ -134,9 +134,6 @@ struct MappingConfig {
   uint32_t final_iterations = 4500;
   uint32_t new_gaussians = 1000;
   double new_alpha_threshold = 0.8;
-  // New Gaussians at the depth a space sweep of the window's events gives at the tracked poses
-  // (where it keeps one), not at the render's median depth.
-  bool new_event_depth = false;
   bool operator==(const MappingConfig&) const = default;
 };
 

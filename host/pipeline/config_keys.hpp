@@ -160,9 +160,6 @@ void visit_config(C& c, V& v) {
             "at most this many Gaussians added per bundle adjustment, at poorly covered pixels");
   v.real("new_alpha_threshold", c.mapping.new_alpha_threshold, kUnit,
          "pixels whose rendered alpha is below this get new Gaussians");
-  v.boolean("new_event_depth", c.mapping.new_event_depth,
-            "new Gaussians at the depth a space sweep of the window's events gives at the tracked poses, where it "
-            "keeps one; false: the render's median depth");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -309,17 +309,6 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
     depth = depths[depths.size() / 2];
   }
 
-  DepthImage swept;
-  if (config.mapping.new_event_depth) {
-    const size_t first_chunk = chunk + 1 >= config.mapping.window_chunks ? chunk + 1 - config.mapping.window_chunks : 0;
-    const auto [first, last] = events.index_range(boundaries[first_chunk], boundaries[chunk + 1]);
-    EventDepthSettings sweep;
-    sweep.depth_min = config.init.depth_min;
-    sweep.depth_max = config.init.depth_max;
-    sweep.planes = config.init.event_depth_planes;
-    swept = event_depth(events, first, last, camera, [&](double time) { return trajectory.pose_at(time); }, T_cw, sweep).depth;
-  }
-
   std::vector<shared::GaussianParams> params;
   params.reserve(n);
   const Eigen::Isometry3d T_wc = T_cw.inverse(Eigen::Isometry);
@@ -328,8 +317,7 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
   for (uint32_t k = 0; k < n; ++k) {
     const uint32_t pixel = candidates[k].second;
     const double px = pixel % camera.width + u(rng) - 0.5, py = pixel / camera.width + u(rng) - 0.5;
-    const double jittered = depth * std::exp(jitter(rng));
-    const double d = !swept.depth.empty() && swept.depth[pixel] > 0 ? double(swept.depth[pixel]) : jittered;
+    const double d = depth * std::exp(jitter(rng));
     const Eigen::Vector3d X = T_wc * Eigen::Vector3d(d * (px - camera.cx) / camera.fx, d * (py - camera.cy) / camera.fy, d);
     shared::GaussianParams g{};
     g.mean_x = float(X.x()), g.mean_y = float(X.y()), g.mean_z = float(X.z());
