@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 
 namespace e2egs::host::pipeline {
@@ -68,6 +69,14 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
   for (const StageStatistics& s : reconstruction.stages())
     stages.push_back({{"stage", s.name}, {"runs", s.runs}, {"iterations", s.iterations}, {"seconds", s.seconds}});
   metrics["stages"] = stages;
+  if (const auto& motion = reconstruction.initial_motion()) {
+    const double chunk = reconstruction.boundaries()[1] - reconstruction.boundaries()[0];
+    metrics["initial_motion"] = {{"focus", motion->focus},
+                                 {"focus_without_motion", motion->still_focus},
+                                 {"sweeps", motion->evaluations},
+                                 {"translation_per_chunk", motion->twist.head<3>().norm() * chunk},
+                                 {"rotation_degrees_per_chunk", motion->twist.tail<3>().norm() * chunk * 180.0 / M_PI}};
+  }
 
   ReportData report;
   report.metrics.push_back({"status", context.status});

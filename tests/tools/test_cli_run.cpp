@@ -257,6 +257,8 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
                               " --set tracking.iterations=0 --set mapping.iterations=0 --set mapping.final_iterations=0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(has(read_text(dir / "run/log.txt"), "init.motion sweep:"));
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  EXPECT_GT(m["initial_motion"]["focus"].get<double>(), m["initial_motion"]["focus_without_motion"].get<double>());
   const host::Trajectory estimate = host::read_tum(dir / "run/trajectory.txt");
   const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
   ASSERT_GE(estimate.size(), 4u);
@@ -289,10 +291,10 @@ TEST(CliRun, TinyRoomRegression) {
   std::cout << "tiny-room regression: ATE sim3 " << ate_sim3 << " m, SE(3) " << m["ate"]["se3"]["rmse"]
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
-  // Measured (lavapipe, seed 1): ATE SE(3) 0.040 m, Sim(3) 0.033 m, PSNR 18.34 dB, 56 s. Builds that only
-  // reorder float additions moved SE(3) between 0.030 and 0.040 m, hence the margin.
-  // SE(3) is checked too now that the tiny preset's depth prior sets the metric scale.
-  constexpr double kAteSe3Limit = 0.06, kAteSim3Limit = 0.05, kPsnrFloor = 17.5;
+  // Measured (lavapipe, seed 1, the motion sweep and lr.pose = 0 of the tiny preset): ATE SE(3)
+  // 0.0150 m, Sim(3) 0.0092 m, PSNR 20.61 dB. With identity knots builds that only reordered
+  // float additions moved SE(3) by 0.01 m, hence the margin.
+  constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.02, kPsnrFloor = 19.5;
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
