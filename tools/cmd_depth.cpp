@@ -72,7 +72,6 @@ void run_depth(const DepthOptions& o) {
   fmt::print("{} events, {} used; {} of {} pixels kept ({:.1f}%); focus {:.4f}\n", in.events.size(),
              result.events_used, result.pixels_kept, camera.pixels(), 100.0 * result.pixels_kept / camera.pixels(),
              result.focus);
-  fmt::print("focus_distinct {:.4f} focus_volume {:.4f}\n", result.focus_distinct, result.focus_volume);
   host::write_image(o.out, camera.width, camera.height, 1, result.depth.depth);
   if (!o.groundtruth.empty()) compare(result.depth, o.groundtruth);
 }

@@ -116,17 +116,6 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
   double sum = 0.0, sum_squares = 0.0;
   for (float v : result.votes) sum += v, sum_squares += double(v) * v;
   result.focus = sum > 0 ? sum_squares / sum : 0.0;
-  {
-    double vs = 0, vss = 0, ds = 0, dss = 0;
-    for (size_t p = 0; p < pixels; ++p) {
-      double col = 0;
-      for (uint32_t i = 0; i < s.planes; ++i) { const double v = dsi[i * pixels + p]; vs += v; vss += v * v; col += v; }
-      const double d = result.votes[p] - col / s.planes;
-      ds += col; dss += d * d;
-    }
-    result.focus_volume = vs > 0 ? vss / vs : 0;
-    result.focus_distinct = ds > 0 ? dss / ds * s.planes : 0;
-  }
 
   // Keep the ridges: strong enough against the whole image and against the neighbourhood.
   const float peak = *std::max_element(result.votes.begin(), result.votes.end());

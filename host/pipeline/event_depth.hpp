@@ -40,7 +40,6 @@ struct EventDepthResult {
   // How tightly the rays meet: sum of votes^2 / sum of votes over the per-pixel maxima (the
   // vote-weighted mean count of a pixel's best plane). Higher when the poses are right.
   double focus = 0.0;
-  double focus_distinct = 0.0, focus_volume = 0.0;  // EXPERIMENT
 };
 
 // `pose_at(t)` gives the world-to-camera pose at an event time; the DSI lives in the reference
