@@ -61,14 +61,15 @@ struct InitConfig {
   // before it; false: every initial knot starts at the identity and all chunks are fitted at once.
   bool growing = false;
   bool groundtruth_poses = false;  // diagnostic oracle: initial knots from the ground truth (not pose-free)
-  // Depth from events (space sweep, host/pipeline/event_depth.hpp) after the initialisation: the
-  // Gaussians slide along their rays of the first view to the depth the initial knots and the
-  // initial chunks' events give, and the initialisation runs again for event_depth_iterations.
-  bool event_depth = false;
   // The initial knots: all at the identity (IncEventGS), or at the constant velocity whose rays
   // meet best in a space sweep of the initial chunks (host/pipeline/sweep_motion.hpp).
   InitMotion motion = InitMotion::Identity;
   uint32_t motion_evaluations = 600;
+  // Depth from events (space sweep, host/pipeline/event_depth.hpp): the Gaussians slide along
+  // their rays of the first view to the depth the initial knots and the initial chunks' events
+  // give. With knots from the sweep or the oracle before the initialisation; from identity knots
+  // after it, and the initialisation then runs again for event_depth_iterations.
+  bool event_depth = false;
   uint32_t event_depth_planes = 64;
   uint32_t event_depth_iterations = 150;
   bool groundtruth_depth = false;  // diagnostic oracle: initial Gaussians at the ground-truth depth of the first view

@@ -88,12 +88,13 @@ void visit_config(C& c, V& v) {
   v.integer("motion_evaluations", c.init.motion_evaluations, {1, 1000000},
             "sweeps the \"sweep\" motion search may evaluate");
   v.boolean("event_depth", c.init.event_depth,
-            "after the initialisation, the Gaussians slide along their rays of the first view to the depth a space "
-            "sweep of the initial chunks' events gives at the initial knots (EMVS), and the initialisation runs again");
+            "the Gaussians slide along their rays of the first view to the depth a space sweep of the initial chunks' "
+            "events gives at the initial knots (EMVS): before the initialisation when the knots come from the motion "
+            "sweep or the oracle, after it (and it runs again) from identity knots");
   v.integer("event_depth_planes", c.init.event_depth_planes, {2, 4096},
             "depth planes of the sweep, uniform in inverse depth over [depth_min, depth_max]");
   v.integer("event_depth_iterations", c.init.event_depth_iterations, {0, kIters},
-            "initialisation iterations after the Gaussians are moved to the swept depth");
+            "initialisation iterations after the Gaussians are moved to the swept depth (identity knots only)");
   v.boolean("groundtruth_depth", c.init.groundtruth_depth,
             "diagnostic oracle: each initial Gaussian slides along its ray of the first view to the ground-truth "
             "depth there (a depth.txt frame list beside the events, as `e2egs simulate` writes; not depth-free)");

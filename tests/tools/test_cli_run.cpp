@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -272,6 +273,43 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
     const double rotation_error = Eigen::AngleAxisd(true_step.linear().transpose() * step.linear()).angle() * 180 / M_PI;
     EXPECT_LT(rotation_error, 0.25) << "chunk " << k << ", degrees";
   }
+}
+
+// init.event_depth with the oracle's knots (known before the initialisation): nothing optimised,
+// the Gaussians the sweep moved sit nearer the simulator's depth than the prior's samples did,
+// if not by much over the 0.15 s of the initial chunks (measured: median relative error 0.198
+// against 0.233; README: too coarse over three chunks to stand in for the depth oracle).
+TEST(CliRun, EventDepthMovesTheInitialGaussiansTowardsTheTruth) {
+  TempDir dir;
+  const std::string common = " --preset tiny --quiet --set init.groundtruth_poses=true --set init.iterations=0"
+                             " --set tracking.iterations=0 --set mapping.iterations=0 --set mapping.final_iterations=0"
+                             " --set mapping.new_gaussians=0";
+  CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "prior").string() + common);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "swept").string() + common +
+              " --set init.event_depth=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(has(r.output, "event_depth")) << r.output;  // no warning
+  const host::Image depth = host::read_image(tiny_dataset() / "depth/depth_000000.exr");
+  const auto prior = host::read_gaussian_ply(dir / "prior/gaussians.ply");
+  const auto swept = host::read_gaussian_ply(dir / "swept/gaussians.ply");
+  ASSERT_EQ(prior.size(), swept.size());
+  const double fx = 130.0, fy = 130.0, cx = 79.5, cy = 59.5;  // assets/scenes/tiny_room.toml
+  std::vector<double> before, after;
+  for (size_t i = 0; i < prior.size(); ++i) {
+    if (prior[i].mean_z == swept[i].mean_z) continue;
+    const double u = fx * prior[i].mean_x / prior[i].mean_z + cx, v = fy * prior[i].mean_y / prior[i].mean_z + cy;
+    const double d = depth.pixels[size_t(std::lround(v)) * depth.size.width + size_t(std::lround(u))];
+    before.push_back(std::abs(prior[i].mean_z / d - 1.0));
+    after.push_back(std::abs(swept[i].mean_z / d - 1.0));
+  }
+  ASSERT_GT(after.size(), prior.size() / 20) << "moved Gaussians (the sweep keeps depth on ~3.5% of the pixels)";
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    return x[x.size() / 2];
+  };
+  EXPECT_LT(median(after), 0.22);
+  EXPECT_LT(median(after), median(before));
 }
 
 TEST(CliRun, TinyRoomRegression) {
