@@ -116,6 +116,7 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
   double sum = 0.0, sum_squares = 0.0;
   for (float v : result.votes) sum += v, sum_squares += double(v) * v;
   result.focus = sum > 0 ? sum_squares / sum : 0.0;
+  if (!s.depth_map) return result;
 
   // Keep the ridges: strong enough against the whole image and against the neighbourhood.
   const float peak = *std::max_element(result.votes.begin(), result.votes.end());

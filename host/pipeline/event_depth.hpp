@@ -30,10 +30,11 @@ struct EventDepthSettings {
   double local_margin = 1.0;
   uint32_t median_radius = 1;  // the kept depths are median-filtered over (2 r + 1)^2 (0: off)
   uint32_t event_stride = 1;   // every this many-th event votes (a cheaper sweep for a search)
+  bool depth_map = true;       // false: votes and focus only (a motion search needs no depth)
 };
 
 struct EventDepthResult {
-  DepthImage depth;        // <= 0 where no depth was kept
+  DepthImage depth;        // <= 0 where no depth was kept (empty without depth_map)
   std::vector<float> votes;  // the winning plane's vote count per pixel
   size_t events_used = 0;    // events whose ray met at least one plane inside the image
   size_t pixels_kept = 0;

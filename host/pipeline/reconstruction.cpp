@@ -114,7 +114,6 @@ struct Reconstruction::State {
   std::vector<LossSample> losses;
   uint32_t iterations_done = 0, iterations_planned = 0;
   uint32_t last_window_index = 0;
-  size_t event_depth_pixels = 0, event_depth_moved = 0;
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
   uint64_t events_used = 0;
@@ -266,8 +265,6 @@ void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
     warn(fmt::format("init.event_depth: the sweep kept {} of {} pixels and moved no Gaussian (too little parallax?)",
                      swept.pixels_kept, camera.pixels()));
   trainer.model().upload(gaussians);
-  event_depth_pixels = swept.pixels_kept;
-  event_depth_moved = moved;
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {

@@ -27,7 +27,8 @@ struct DepthImage {
   std::vector<float> depth;
 };
 
-// The diagnostic depth oracle: every Gaussian in front of the camera T_cw = identity whose mean
+// For the depth oracle and the event depth (init.groundtruth_depth, init.event_depth): every
+// Gaussian in front of the camera T_cw = identity whose mean
 // projects into a pixel of known depth slides along its ray to that depth, its scales multiplied
 // by the same ratio, so that its footprint in the first view does not change. Returns how many
 // moved. The camera's size must be the image's.

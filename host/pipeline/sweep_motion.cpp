@@ -75,11 +75,13 @@ SweepMotionResult sweep_motion(const EventStream& events, size_t first, size_t l
     xi << z.head<3>() * s.translation_step, z.tail<3>() * rotation_step;
     return Vector6d(xi / s.unit);
   };
+  EventDepthSettings sweep = s.sweep;
+  sweep.depth_map = false;  // only the focus is searched on
   const double t_reference =
       last > first ? events.t[first] + s.reference_fraction * (events.t[last - 1] - events.t[first]) : t0;
   auto focus_of = [&](const Vector6d& twist) {
     return event_depth(events, first, last, camera, [&](double t) { return se3_exp((t - t0) * twist); },
-                       se3_exp((t_reference - t0) * twist), s.sweep)
+                       se3_exp((t_reference - t0) * twist), sweep)
         .focus;
   };
   SweepMotionResult result;

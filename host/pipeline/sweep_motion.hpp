@@ -1,11 +1,11 @@
 #pragma once
 // The camera's first motion from events alone: the constant-velocity twist under which the
-// events' viewing rays meet best in a space sweep of the first view (the focus of
+// events' viewing rays meet best in a space sweep of the middle view (the focus of
 // host/pipeline/event_depth.hpp). Unlike the generative event loss, whose first-order term is the
 // same for a motion and its mirror with the scene's contrast negated, and nearly the same for a
 // sideways step and a pan, ray focus needs the rays of one edge to cross at one depth: a mirrored
 // motion, a pan for a step, or a wrong translation scale (against the sweep's depth range)
-// defocus them (README, "Pose-free initialisation").
+// defocus them (README, "Pose-free reconstruction").
 
 #include "host/geometry/se3.hpp"
 #include "host/pipeline/event_depth.hpp"
@@ -15,7 +15,7 @@
 namespace e2egs::host::pipeline {
 
 struct SweepMotionSettings {
-  EventDepthSettings sweep;         // depth range, planes, event stride of each evaluation
+  EventDepthSettings sweep;         // depth range, planes, event stride of each evaluation (focus only)
   double translation_step = 0.02;   // the search's first step, scene units per `unit` seconds
   double rotation_step_deg = 0.5;   // degrees per `unit` seconds
   double unit = 0.05;               // seconds (a chunk)

@@ -116,6 +116,15 @@ TEST(EventDepth, FindsTheDepthOfPointsSeenWithParallax) {
     }
   EXPECT_GE(near_a_point * 5, r.pixels_kept * 4) << near_a_point << " of " << r.pixels_kept;
   for (float d : r.depth.depth) EXPECT_TRUE(d == 0.0f || (d >= 1.5f && d <= 8.0f)) << d;
+  // Without the depth map (what a motion search asks for): the same votes and focus, no depth.
+  EventDepthSettings focus_only;
+  focus_only.depth_map = false;
+  const EventDepthResult f = sweep(scene, baseline, rotation, focus_only);
+  EXPECT_EQ(f.focus, r.focus);
+  EXPECT_EQ(f.votes, r.votes);
+  EXPECT_TRUE(f.depth.depth.empty());
+  EXPECT_EQ(f.pixels_kept, 0u);
+  EXPECT_GT(r.focus, sweep(scene, 0.0, rotation).focus) << "the right poses focus the rays better than a pan";
 }
 
 TEST(EventDepth, KeepsNothingUnderAPureRotation) {
