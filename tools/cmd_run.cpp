@@ -255,6 +255,10 @@ int run(const RunOptions& o) {
                      chunk * motion->twist[1], chunk * motion->twist[2], chunk * motion->twist[3] * 180 / M_PI,
                      chunk * motion->twist[4] * 180 / M_PI, chunk * motion->twist[5] * 180 / M_PI));
   }
+  for (const auto& w : reconstruction.window_depths())
+    note(fmt::format("mapping.event_depth_chunks: sweep of [{:.3f}, {:.3f}) s before chunk {}'s bundle adjustment "
+                     "kept {} pixels, moved {} Gaussians",
+                     w.t0, w.t1, w.last_chunk, w.pixels_kept, w.moved));
   run_context.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   host::pipeline::write_state(o.out, reconstruction, config);
   if (status == 0) {

@@ -135,6 +135,13 @@ struct MappingConfig {
   uint32_t final_iterations = 4500;
   uint32_t new_gaussians = 1000;
   double new_alpha_threshold = 0.8;
+  // Before each local bundle adjustment the Gaussians slide along their rays of the middle view of
+  // the last event_depth_chunks chunks to the depth a space sweep of those chunks' events gives at
+  // the current knots (EMVS over a longer baseline than the bundle adjustment's window sees); 0: off.
+  uint32_t event_depth_chunks = 0;
+  // ... and Gaussians within this many pixels of a swept depth take it (the median of those in
+  // the box; 0: only those on such a pixel).
+  uint32_t event_depth_fill = 0;
   bool operator==(const MappingConfig&) const = default;
 };
 

@@ -161,6 +161,13 @@ void visit_config(C& c, V& v) {
             "at most this many Gaussians added per bundle adjustment, at poorly covered pixels");
   v.real("new_alpha_threshold", c.mapping.new_alpha_threshold, kUnit,
          "pixels whose rendered alpha is below this get new Gaussians");
+  v.integer("event_depth_chunks", c.mapping.event_depth_chunks, {0, 100000},
+            "before each local bundle adjustment the Gaussians slide along their rays of the middle view of the last "
+            "this many chunks to the depth a space sweep of their events gives at the current knots (EMVS, "
+            "init.event_depth_planes planes over [init.depth_min, init.depth_max]); 0: off");
+  v.integer("event_depth_fill", c.mapping.event_depth_fill, {0, 64},
+            "a Gaussian within this many pixels (a box) of the swept depths of event_depth_chunks takes their median; "
+            "0: only one on such a pixel moves");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -63,11 +63,18 @@ global_every = 1000
 global_iterations = 0
 final_iterations = 100
 new_gaussians = 100
+# Within a 6-chunk window (~25 cm of path) a depth error of 1 m moves an edge by under a pixel, so
+# the bundle adjustment cannot learn depth; a space sweep of the last 12 chunks' events at the
+# tracked knots can (README, "Pose-free reconstruction").
+event_depth_chunks = 12
 
 [lr]
 # Bundle adjustment keeps the poses the sweep and tracking give: moving them against a map whose
 # depths are still the prior's samples trades a sideways step for a pan (README).
 pose = 0.0
+# 20x IncEventGS's 1.6e-4: the prior's depths are off by up to a metre, 0.6 mm a step moves them
+# too little in the ~800 steps of a run (README).
+means = 0.0032
 
 [densify]
 every = 50

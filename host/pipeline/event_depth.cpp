@@ -143,6 +143,27 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
       result.depth.depth[p] = float(1.0 / window[window.size() / 2]);
       ++result.pixels_kept;
     }
+  // Gaussians sit near edges, rarely on the one pixel the ridge test keeps: lend them its depth
+  // (the median of the kept, filtered depths in the box).
+  const int f = int(s.fill_radius);
+  if (f == 0) return result;
+  std::vector<float> near;
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t p = size_t(y) * W + x;
+      if (kept[p]) continue;
+      near.clear();
+      for (int dy = -f; dy <= f; ++dy)
+        for (int dx = -f; dx <= f; ++dx) {
+          const int xx = int(x) + dx, yy = int(y) + dy;
+          if (xx >= 0 && yy >= 0 && xx < int(W) && yy < int(H) && kept[size_t(yy) * W + xx])
+            near.push_back(result.depth.depth[size_t(yy) * W + xx]);
+        }
+      if (near.empty()) continue;
+      std::nth_element(near.begin(), near.begin() + near.size() / 2, near.end());
+      result.depth.depth[p] = near[near.size() / 2];
+      ++result.pixels_filled;
+    }
   return result;
 }
 

@@ -29,6 +29,9 @@ struct EventDepthSettings {
   uint32_t local_radius = 3;
   double local_margin = 1.0;
   uint32_t median_radius = 1;  // the kept depths are median-filtered over (2 r + 1)^2 (0: off)
+  // A pixel without a depth within this many pixels (a box) of kept ones takes the median of
+  // their depths (0: off); counted in pixels_filled, not pixels_kept.
+  uint32_t fill_radius = 0;
   uint32_t event_stride = 1;   // every this many-th event votes (a cheaper sweep for a search)
   bool depth_map = true;       // false: votes and focus only (a motion search needs no depth)
 };
@@ -38,6 +41,7 @@ struct EventDepthResult {
   std::vector<float> votes;  // the winning plane's vote count per pixel
   size_t events_used = 0;    // events whose ray met at least one plane inside the image
   size_t pixels_kept = 0;
+  size_t pixels_filled = 0;  // given a depth by fill_radius
   // How tightly the rays meet: sum of votes^2 / sum of votes over the per-pixel maxima (the
   // vote-weighted mean count of a pixel's best plane). Higher when the poses are right.
   double focus = 0.0;

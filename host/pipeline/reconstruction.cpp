@@ -80,6 +80,7 @@ struct Reconstruction::State {
   Eigen::Isometry3d extrapolated_knot(size_t k) const;
   void seed_at_constant_velocity(size_t k);
   void place_at_event_depth(size_t init_chunks);
+  void place_at_window_depth(size_t last_chunk);
   void add_tracking_knot(size_t chunk);
   void insert_gaussians(size_t chunk);
   void run_stage(const StageSpec& spec);
@@ -116,6 +117,7 @@ struct Reconstruction::State {
   uint32_t last_window_index = 0;
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
+  std::vector<WindowDepth> window_depths;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -265,6 +267,29 @@ void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
     warn(fmt::format("init.event_depth: the sweep kept {} of {} pixels and moved no Gaussian (too little parallax?)",
                      swept.pixels_kept, camera.pixels()));
   trainer.model().upload(gaussians);
+}
+
+void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
+  const size_t span = std::min<size_t>(config.mapping.event_depth_chunks, last_chunk + 1);
+  const double t0 = boundaries[last_chunk + 1 - span], t1 = boundaries[last_chunk + 1];
+  const auto [first, last] = events.index_range(t0, t1);
+  if (last - first < 2) return;
+  EventDepthSettings sweep;
+  sweep.depth_min = config.init.depth_min;
+  sweep.depth_max = config.init.depth_max;
+  sweep.planes = config.init.event_depth_planes;
+  sweep.fill_radius = config.mapping.event_depth_fill;
+  // The middle view sees most of what the span's events saw (the motion search's reason too).
+  const Eigen::Isometry3d reference = trajectory.pose_at(0.5 * (t0 + t1));
+  const EventDepthResult swept = event_depth(
+      events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, reference, sweep);
+  WindowDepth record{last_chunk, t0, t1, swept.pixels_kept, 0};
+  if (swept.pixels_kept > 0) {
+    std::vector<shared::GaussianParams> gaussians = trainer.model().download();
+    record.moved = place_at_depth(gaussians, camera, swept.depth, reference);
+    trainer.model().upload(gaussians);
+  }
+  window_depths.push_back(record);
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
@@ -534,6 +559,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
     }
     if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
       const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;
+      if (c.mapping.event_depth_chunks > 0) s.place_at_window_depth(chunk);
       s.insert_gaussians(chunk);
       s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, std::max<size_t>(1, first_chunk), chunk + 1,
                    c.lr.pose, false});
@@ -556,6 +582,9 @@ SplatImages Reconstruction::render_at(double t) {
 const std::vector<double>& Reconstruction::boundaries() const { return state_->boundaries; }
 const std::vector<StageStatistics>& Reconstruction::stages() const { return state_->stages; }
 const std::optional<SweepMotionResult>& Reconstruction::initial_motion() const { return state_->initial_motion; }
+const std::vector<Reconstruction::WindowDepth>& Reconstruction::window_depths() const {
+  return state_->window_depths;
+}
 const std::vector<LossSample>& Reconstruction::losses() const { return state_->losses; }
 uint32_t Reconstruction::total_iterations() const { return state_->iterations_done; }
 uint64_t Reconstruction::events_used() const { return state_->events_used; }

@@ -97,6 +97,14 @@ class Reconstruction {
   const std::vector<StageStatistics>& stages() const;
   // What init.motion = "sweep" found (after run() has started), or nothing.
   const std::optional<SweepMotionResult>& initial_motion() const;
+  // One entry per space sweep of mapping.event_depth_chunks, in the order they ran.
+  struct WindowDepth {
+    size_t last_chunk = 0;
+    double t0 = 0.0, t1 = 0.0;  // the swept events' span
+    size_t pixels_kept = 0;     // of the reference view, with a depth
+    size_t moved = 0;           // Gaussians slid to it
+  };
+  const std::vector<WindowDepth>& window_depths() const;
   const std::vector<LossSample>& losses() const;
   uint32_t total_iterations() const;
   uint64_t events_used() const;

@@ -77,6 +77,13 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
                                  {"translation_per_chunk", motion->twist.head<3>().norm() * chunk},
                                  {"rotation_degrees_per_chunk", motion->twist.tail<3>().norm() * chunk * 180.0 / M_PI}};
   }
+  if (!reconstruction.window_depths().empty()) {
+    json sweeps = json::array();
+    for (const Reconstruction::WindowDepth& w : reconstruction.window_depths())
+      sweeps.push_back({{"last_chunk", w.last_chunk}, {"t0", w.t0}, {"t1", w.t1}, {"pixels_kept", w.pixels_kept},
+                        {"gaussians_moved", w.moved}});
+    metrics["window_depth"] = sweeps;
+  }
 
   ReportData report;
   report.metrics.push_back({"status", context.status});

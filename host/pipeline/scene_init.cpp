@@ -44,21 +44,24 @@ std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, d
 }
 
 size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const PinholeCamera& camera,
-                      const DepthImage& depth) {
+                      const DepthImage& depth, const Eigen::Isometry3d& T_cw) {
   if (depth.width != camera.width || depth.height != camera.height || depth.depth.size() != camera.pixels())
     throw std::invalid_argument(fmt::format("depth image {}x{} ({} values) for a {}x{} camera", depth.width,
                                             depth.height, depth.depth.size(), camera.width, camera.height));
+  const Eigen::Isometry3d T_wc = T_cw.inverse(Eigen::Isometry);
   size_t moved = 0;
   for (shared::GaussianParams& g : gaussians) {
-    const double z = g.mean_z;
+    const Eigen::Vector3d X = T_cw * Eigen::Vector3d(g.mean_x, g.mean_y, g.mean_z);
+    const double z = X.z();
     if (!(z > 0) || !std::isfinite(z)) continue;
-    const double u = camera.fx * g.mean_x / z + camera.cx, v = camera.fy * g.mean_y / z + camera.cy;
+    const double u = camera.fx * X.x() / z + camera.cx, v = camera.fy * X.y() / z + camera.cy;
     // Integer coordinates are pixel centres (as the rasteriser has them).
     if (!(u >= -0.5 && v >= -0.5 && u < camera.width - 0.5 && v < camera.height - 0.5)) continue;
     const double d = depth.depth[size_t(std::lround(v)) * camera.width + size_t(std::lround(u))];
     if (!(d > 0) || !std::isfinite(d)) continue;
     const double ratio = d / z;
-    g.mean_x = float(g.mean_x * ratio), g.mean_y = float(g.mean_y * ratio), g.mean_z = float(d);
+    const Eigen::Vector3d placed = T_wc * (X * ratio);
+    g.mean_x = float(placed.x()), g.mean_y = float(placed.y()), g.mean_z = float(placed.z());
     const float log_ratio = float(std::log(ratio));
     g.log_scale_x += log_ratio, g.log_scale_y += log_ratio, g.log_scale_z += log_ratio;
     ++moved;

@@ -27,13 +27,13 @@ struct DepthImage {
   std::vector<float> depth;
 };
 
-// For the depth oracle and the event depth (init.groundtruth_depth, init.event_depth): every
-// Gaussian in front of the camera T_cw = identity whose mean
-// projects into a pixel of known depth slides along its ray to that depth, its scales multiplied
-// by the same ratio, so that its footprint in the first view does not change. Returns how many
-// moved. The camera's size must be the image's.
+// For the depth oracle and the event depth (init.groundtruth_depth, init.event_depth,
+// mapping.event_depth_chunks): every Gaussian in front of the camera T_cw (world to camera) whose
+// mean projects into a pixel of known depth slides along its ray to that depth, its scales
+// multiplied by the same ratio, so that its footprint in that view does not change. Returns how
+// many moved. The camera's size must be the image's.
 size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const PinholeCamera& camera,
-                      const DepthImage& depth);
+                      const DepthImage& depth, const Eigen::Isometry3d& T_cw = Eigen::Isometry3d::Identity());
 
 // Scene scale for the learning rates and densification limits: the median camera depth of the
 // Gaussians seen from T_cw (those in front of it), 1 when none is.

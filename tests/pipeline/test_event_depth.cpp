@@ -127,6 +127,47 @@ TEST(EventDepth, FindsTheDepthOfPointsSeenWithParallax) {
   EXPECT_GT(r.focus, sweep(scene, 0.0, rotation).focus) << "the right poses focus the rays better than a pan";
 }
 
+TEST(EventDepth, FillLendsTheKeptDepthsToTheirNeighbours) {
+  const double baseline = 0.3, rotation = 2.0;
+  const Scene scene = make_scene(baseline, rotation, 3);
+  const EventDepthResult plain = sweep(scene, baseline, rotation);
+  EventDepthSettings settings;
+  settings.fill_radius = 2;
+  const EventDepthResult filled = sweep(scene, baseline, rotation, settings);
+  ASSERT_GT(plain.pixels_kept, 0u);
+  EXPECT_EQ(filled.pixels_kept, plain.pixels_kept);
+  EXPECT_EQ(plain.pixels_filled, 0u);
+  EXPECT_GT(filled.pixels_filled, filled.pixels_kept) << "a 5x5 box around each kept pixel";
+  const uint32_t W = kCamera.width, H = kCamera.height;
+  size_t kept = 0, lent = 0;
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t p = size_t(y) * W + x;
+      if (plain.depth.depth[p] > 0) {  // kept: untouched by the fill
+        EXPECT_EQ(filled.depth.depth[p], plain.depth.depth[p]);
+        ++kept;
+        continue;
+      }
+      // Not kept: a depth exactly when a kept pixel is within the box, the median of theirs.
+      std::vector<float> near;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int xx = int(x) + dx, yy = int(y) + dy;
+          if (xx < 0 || yy < 0 || xx >= int(W) || yy >= int(H)) continue;
+          if (const float d = plain.depth.depth[size_t(yy) * W + xx]; d > 0) near.push_back(d);
+        }
+      if (near.empty()) {
+        EXPECT_EQ(filled.depth.depth[p], 0.0f) << x << "," << y;
+      } else {
+        std::sort(near.begin(), near.end());
+        EXPECT_EQ(filled.depth.depth[p], near[near.size() / 2]) << x << "," << y;
+        ++lent;
+      }
+    }
+  EXPECT_EQ(kept, filled.pixels_kept);
+  EXPECT_EQ(lent, filled.pixels_filled);
+}
+
 TEST(EventDepth, KeepsNothingUnderAPureRotation) {
   const Scene scene = make_scene(0.0, 4.0, 5);
   const EventDepthResult r = sweep(scene, 0.0, 4.0);

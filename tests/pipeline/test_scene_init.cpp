@@ -159,6 +159,34 @@ TEST(SceneInit, PlaceAtDepthSlidesAlongTheRayAndKeepsTheFootprint) {
   }
 }
 
+TEST(SceneInit, PlaceAtDepthWorksInTheGivenView) {
+  // A reference view away from the world origin: the Gaussian slides along that view's ray (its
+  // camera centre, its old and new means collinear), to the depth along that view's axis.
+  const host::PinholeCamera camera{100.0f, 90.0f, 15.5f, 11.5f, 32, 24};
+  DepthImage depth{32, 24, std::vector<float>(32 * 24, 3.0f)};
+  Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
+  T_cw.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, -0.1).normalized()).toRotationMatrix();
+  T_cw.translation() = Eigen::Vector3d(0.4, -0.2, 1.5);
+  const Eigen::Isometry3d T_wc = T_cw.inverse(Eigen::Isometry);
+  const Eigen::Vector3d X_camera((10.2 - 15.5) / 100.0 * 6.0, (14.7 - 11.5) / 90.0 * 6.0, 6.0);
+  const Eigen::Vector3d X = T_wc * X_camera;
+  shared::GaussianParams g{};
+  g.mean_x = float(X.x()), g.mean_y = float(X.y()), g.mean_z = float(X.z());
+  g.log_scale_x = g.log_scale_y = g.log_scale_z = -3.0f;
+  g.rot_w = 1.0f;
+  std::vector<shared::GaussianParams> gaussians = {g};
+  ASSERT_EQ(place_at_depth(gaussians, camera, depth, T_cw), 1u);
+  const Eigen::Vector3d placed(gaussians[0].mean_x, gaussians[0].mean_y, gaussians[0].mean_z);
+  const Eigen::Vector3d expected = T_wc * (X_camera * 0.5);
+  EXPECT_LT((placed - expected).norm(), 1e-5);
+  EXPECT_NEAR((T_cw * placed).z(), 3.0, 1e-5);
+  EXPECT_NEAR(gaussians[0].log_scale_x, -3.0 + std::log(0.5), 1e-5);
+  // With the identity the same Gaussian is somewhere else in the image, at another depth.
+  std::vector<shared::GaussianParams> in_world = {g};
+  place_at_depth(in_world, camera, depth);
+  EXPECT_GT((Eigen::Vector3d(in_world[0].mean_x, in_world[0].mean_y, in_world[0].mean_z) - expected).norm(), 0.1);
+}
+
 TEST(SceneInit, PlaceAtDepthRejectsADepthImageOfAnotherSize) {
   std::vector<shared::GaussianParams> gaussians(1);
   const host::PinholeCamera camera{100.0f, 100.0f, 16.0f, 12.0f, 32, 24};
