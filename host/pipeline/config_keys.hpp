@@ -164,7 +164,7 @@ void visit_config(C& c, V& v) {
   v.integer("event_depth_chunks", c.mapping.event_depth_chunks, {0, 100000},
             "before each local bundle adjustment the Gaussians slide along their rays of the middle view of the last "
             "this many chunks to the depth a space sweep of their events gives at the current knots (EMVS, "
-            "init.event_depth_planes planes over [init.depth_min, init.depth_max]); 0: off");
+            "init.event_depth_planes planes over [init.depth_min, init.depth_max]); 0 (or mapping.iterations = 0): off");
   v.integer("event_depth_fill", c.mapping.event_depth_fill, {0, 64},
             "a Gaussian within this many pixels (a box) of the swept depths of event_depth_chunks takes their median; "
             "0: only one on such a pixel moves");

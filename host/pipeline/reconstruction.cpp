@@ -559,7 +559,8 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
     }
     if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
       const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;
-      if (c.mapping.event_depth_chunks > 0) s.place_at_window_depth(chunk);
+      // It feeds the bundle adjustment; without one it would only move the map unchecked.
+      if (c.mapping.event_depth_chunks > 0 && c.mapping.iterations > 0) s.place_at_window_depth(chunk);
       s.insert_gaussians(chunk);
       s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, std::max<size_t>(1, first_chunk), chunk + 1,
                    c.lr.pose, false});

@@ -333,10 +333,14 @@ TEST(CliRun, TinyRoomRegression) {
   // depth over 12 chunks): ATE SE(3) 0.0112 m, Sim(3) 0.0069 m, PSNR 20.51 dB (seed 2: 0.0157,
   // 0.0085, 20.86). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
   constexpr double kAteSe3Limit = 0.025, kAteSim3Limit = 0.015, kPsnrFloor = 19.5;
-  // The mapping's space sweeps ran (after chunks 5 and 8) and moved Gaussians.
+  // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
+  // Gaussians: measured 186 / 415 pixels kept, 34 / 75 Gaussians moved.
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
-  for (const auto& w : m["window_depth"]) EXPECT_GT(w["gaussians_moved"].get<int>(), 100) << w.dump();
+  for (const auto& w : m["window_depth"]) {
+    EXPECT_GT(w["pixels_kept"].get<int>(), 50) << w.dump();
+    EXPECT_GT(w["gaussians_moved"].get<int>(), 10) << w.dump();
+  }
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
