@@ -63,9 +63,9 @@ global_every = 1000
 global_iterations = 0
 final_iterations = 100
 new_gaussians = 100
-# Within a 6-chunk window (~25 cm of path) a depth error of 1 m moves an edge by under a pixel, so
-# the bundle adjustment cannot learn depth; a space sweep of the last 12 chunks' events at the
-# tracked knots can (README, "Pose-free reconstruction").
+# Within a 6-chunk window (~25 cm of path) an edge 1 m off in depth moves at most ~3 px and its
+# contrast can absorb the rest, so the bundle adjustment barely learns depth; a space sweep of the
+# last 12 chunks' events at the tracked knots gives it (README, "Pose-free reconstruction").
 event_depth_chunks = 12
 
 [lr]
