@@ -79,6 +79,13 @@ struct Reconstruction::State {
   void initialise(const std::function<void(const std::string&)>& warn);
   Eigen::Isometry3d extrapolated_knot(size_t k) const;
   void seed_at_constant_velocity(size_t k);
+  // Space-sweeps the events of [t0, t1) at the current knots into view `reference` (EMVS,
+  // init.event_depth_planes planes over [init.depth_min, init.depth_max]) and slides the Gaussians
+  // on its kept pixels along that view's rays to their depth.
+  struct SweptPlacement {
+    size_t pixels_kept = 0, moved = 0;
+  };
+  SweptPlacement place_at_swept_depth(double t0, double t1, const Eigen::Isometry3d& reference, uint32_t fill_radius);
   void place_at_event_depth(size_t init_chunks);
   void place_at_window_depth(size_t last_chunk);
   void add_tracking_knot(size_t chunk);
@@ -252,21 +259,33 @@ void Reconstruction::State::seed_at_constant_velocity(size_t k) {
   pose_adam.reset(k);
 }
 
-void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
-  // Knot 0 is the identity (the first view), the frame place_at_depth works in.
-  const auto [first, last] = events.index_range(boundaries[0], boundaries[init_chunks]);
+Reconstruction::State::SweptPlacement Reconstruction::State::place_at_swept_depth(double t0, double t1,
+                                                                                  const Eigen::Isometry3d& reference,
+                                                                                  uint32_t fill_radius) {
+  const auto [first, last] = events.index_range(t0, t1);
+  if (last - first < 2) return {};
   EventDepthSettings sweep;
   sweep.depth_min = config.init.depth_min;
   sweep.depth_max = config.init.depth_max;
   sweep.planes = config.init.event_depth_planes;
+  sweep.fill_radius = fill_radius;
   const EventDepthResult swept = event_depth(
-      events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, trajectory.knot(0), sweep);
-  std::vector<shared::GaussianParams> gaussians = trainer.model().download();
-  const size_t moved = swept.pixels_kept > 0 ? place_at_depth(gaussians, camera, swept.depth) : 0;
-  if (warn && moved == 0)
+      events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, reference, sweep);
+  SweptPlacement placed{swept.pixels_kept, 0};
+  if (swept.pixels_kept > 0) {
+    std::vector<shared::GaussianParams> gaussians = trainer.model().download();
+    placed.moved = place_at_depth(gaussians, camera, swept.depth, reference);
+    trainer.model().upload(gaussians);
+  }
+  return placed;
+}
+
+void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
+  // Knot 0 is the identity, the first view.
+  const SweptPlacement placed = place_at_swept_depth(boundaries[0], boundaries[init_chunks], trajectory.knot(0), 0);
+  if (warn && placed.moved == 0)
     warn(fmt::format("init.event_depth: the sweep kept {} of {} pixels and moved no Gaussian (too little parallax?)",
-                     swept.pixels_kept, camera.pixels()));
-  trainer.model().upload(gaussians);
+                     placed.pixels_kept, camera.pixels()));
 }
 
 void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
@@ -274,22 +293,10 @@ void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
   const double t0 = boundaries[last_chunk + 1 - span], t1 = boundaries[last_chunk + 1];
   const auto [first, last] = events.index_range(t0, t1);
   if (last - first < 2) return;
-  EventDepthSettings sweep;
-  sweep.depth_min = config.init.depth_min;
-  sweep.depth_max = config.init.depth_max;
-  sweep.planes = config.init.event_depth_planes;
-  sweep.fill_radius = config.mapping.event_depth_fill;
   // The middle view sees most of what the span's events saw (the motion search's reason too).
-  const Eigen::Isometry3d reference = trajectory.pose_at(0.5 * (t0 + t1));
-  const EventDepthResult swept = event_depth(
-      events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, reference, sweep);
-  WindowDepth record{last_chunk, t0, t1, swept.pixels_kept, 0};
-  if (swept.pixels_kept > 0) {
-    std::vector<shared::GaussianParams> gaussians = trainer.model().download();
-    record.moved = place_at_depth(gaussians, camera, swept.depth, reference);
-    trainer.model().upload(gaussians);
-  }
-  window_depths.push_back(record);
+  const SweptPlacement placed =
+      place_at_swept_depth(t0, t1, trajectory.pose_at(0.5 * (t0 + t1)), config.mapping.event_depth_fill);
+  window_depths.push_back({last_chunk, t0, t1, placed.pixels_kept, placed.moved});
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
