@@ -168,6 +168,9 @@ void visit_config(C& c, V& v) {
   v.integer("event_depth_fill", c.mapping.event_depth_fill, {0, 64},
             "a Gaussian within this many pixels (a box) of the swept depths of event_depth_chunks takes their median; "
             "0: only one on such a pixel moves");
+  v.real("smoothing_weight", c.mapping.smoothing_weight, {0, 1e12},
+         "weight of a prior pulling each knot the initialisation or a bundle adjustment moves (lr.pose > 0) towards the "
+         "geodesic between its neighbours, with tracking.prior_sigma_translation / prior_sigma_rotation; 0: off (IncEventGS)");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

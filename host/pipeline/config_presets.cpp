@@ -67,11 +67,13 @@ new_gaussians = 100
 # contrast can absorb the rest, so the bundle adjustment barely learns depth; a space sweep of the
 # last 12 chunks' events at the tracked knots gives it (README, "Pose-free reconstruction").
 event_depth_chunks = 12
+# Free poses in bundle adjustment trade a sideways step for a pan as tracking would (4.0% ATE
+# against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%, README).
+smoothing_weight = 1.0
 
 [lr]
-# Bundle adjustment keeps the poses the sweep and tracking give: moving them against a map whose
-# depths are still the prior's samples trades a sideways step for a pan (README).
-pose = 0.0
+# IncEventGS's pose rate, for the initialisation and bundle adjustment under the smoothness prior.
+pose = 1e-4
 # 20x IncEventGS's 1.6e-4: the prior's depths are off by up to a metre, 0.6 mm a step moves them
 # too little in the ~800 steps of a run (README).
 means = 0.0032

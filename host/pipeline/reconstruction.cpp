@@ -6,6 +6,7 @@
 #include "host/pipeline/chunking.hpp"
 #include "host/pipeline/event_data.hpp"
 #include "host/pipeline/event_depth.hpp"
+#include "host/pipeline/motion_priors.hpp"
 #include "host/pipeline/scene_init.hpp"
 #include "host/pipeline/sweep_motion.hpp"
 #include "host/train/pose_adam.hpp"
@@ -401,12 +402,19 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   settings.pose_learning_rate = spec.pose_learning_rate;
   if (spec.pose_learning_rate == 0.0) settings.first_knot = 1, settings.last_knot = 0;  // the poses stay
   if (spec.motion_prior && config.tracking.prior_weight > 0) {
-    const double w = config.tracking.prior_weight, st = config.tracking.prior_sigma_translation,
-                 sr = config.tracking.prior_sigma_rotation * M_PI / 180.0;
-    Vector6d precision;
-    precision << Eigen::Vector3d::Constant(w / (st * st)), Eigen::Vector3d::Constant(w / (sr * sr));
-    settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed, precision});
+    settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,
+                                    motion_prior_precision(config.tracking.prior_weight,
+                                                           config.tracking.prior_sigma_translation,
+                                                           config.tracking.prior_sigma_rotation)});
   }
+  // Every other stage that moves knots may hold them to their neighbours' geodesic (re-centred
+  // each iteration, as the knots move).
+  const bool smoothing = !spec.motion_prior && config.mapping.smoothing_weight > 0 &&
+                         settings.first_knot <= settings.last_knot;
+  const Vector6d smoothing_precision =
+      smoothing ? motion_prior_precision(config.mapping.smoothing_weight, config.tracking.prior_sigma_translation,
+                                         config.tracking.prior_sigma_rotation)
+                : Vector6d::Zero();
   settings.adam.lr_means = float(config.lr.means * scene_scale);
   settings.adam.lr_log_scales = float(config.lr.log_scales);
   settings.adam.lr_rotation = float(config.lr.rotation);
@@ -448,6 +456,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       if (warn) warn(fmt::format("{}: no events in [{:.6f}, {:.6f}) s, stage skipped", spec.name, span_t0, span_t1));
       break;
     }
+    if (smoothing)
+      settings.pose_priors = smoothness_priors(trajectory, settings.first_knot, settings.last_knot, smoothing_precision);
     const auto batch = windows.accumulate(sampled, edge_ranges);
     const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
     last_window_index = static_cast<uint32_t>(sampled.size() - 1);

@@ -329,17 +329,18 @@ TEST(CliRun, TinyRoomRegression) {
   std::cout << "tiny-room regression: ATE sim3 " << ate_sim3 << " m, SE(3) " << m["ate"]["se3"]["rmse"]
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
-  // Measured (lavapipe, seed 1, the tiny preset: motion sweep, lr.pose = 0, the mapping's event
-  // depth over 12 chunks): ATE SE(3) 0.0112 m, Sim(3) 0.0069 m, PSNR 20.51 dB (seed 2: 0.0157,
-  // 0.0085, 20.86). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
-  constexpr double kAteSe3Limit = 0.025, kAteSim3Limit = 0.015, kPsnrFloor = 19.5;
+  // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
+  // chunks, poses free in bundle adjustment under the smoothness prior): ATE SE(3) 0.0165 m,
+  // Sim(3) 0.0010 m, PSNR 20.57 dB (before the smoothness prior, lr.pose = 0: 0.0112, 0.0069,
+  // 20.51). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
+  constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 19.5;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 186 / 415 pixels kept, 34 / 75 Gaussians moved.
+  // Gaussians: measured 83 / 277 pixels kept, 16 / 52 Gaussians moved.
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
   for (const auto& w : m["window_depth"]) {
-    EXPECT_GT(w["pixels_kept"].get<int>(), 50) << w.dump();
-    EXPECT_GT(w["gaussians_moved"].get<int>(), 10) << w.dump();
+    EXPECT_GT(w["pixels_kept"].get<int>(), 30) << w.dump();
+    EXPECT_GT(w["gaussians_moved"].get<int>(), 5) << w.dump();
   }
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);

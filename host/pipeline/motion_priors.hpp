@@ -1,0 +1,27 @@
+#pragma once
+// Priors on the trajectory's knots, for SplatTrainer's pose_priors: the precision of a motion
+// prior from its sigmas, and the smoothness prior of bundle adjustment. Tracking holds the new
+// knot near constant velocity because a sideways step and a pan look alike to the event loss in
+// one chunk (README, "Pose-free reconstruction"); bundle adjustment meets the same ambiguity over
+// its window, and with free poses and no prior it drifts (measured: 4.0% against 2.6% frozen on
+// the tiny room). The smoothness prior pulls each knot it moves towards the geodesic between its
+// neighbours, so that the poses move only where the events of several chunks agree.
+
+#include "host/geometry/knot_trajectory.hpp"
+#include "host/train/splat_trainer.hpp"
+
+#include <vector>
+
+namespace e2egs::host::pipeline {
+
+// weight / sigma^2 per axis of xi = [rho; theta]: sigma_translation in scene units, sigma_rotation
+// in degrees. Throws std::invalid_argument unless weight >= 0 and both sigmas are positive.
+Vector6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg);
+
+// For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
+// a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
+// k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory.
+std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
+                                                               size_t last_knot, const Vector6d& precision);
+
+}  // namespace e2egs::host::pipeline
