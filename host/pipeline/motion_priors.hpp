@@ -20,7 +20,9 @@ Vector6d motion_prior_precision(double weight, double sigma_translation, double 
 
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
-// k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory.
+// k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller
+// rebuilds them each step; within a step the means are constants (the neighbours are not pulled
+// by them), so this is an iterative smoother, not the gradient of a second-difference energy.
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
                                                                size_t last_knot, const Vector6d& precision);
 
