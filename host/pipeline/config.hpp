@@ -142,8 +142,8 @@ struct MappingConfig {
   // ... and Gaussians within this many pixels of a swept depth take it (the median of those in
   // the box; 0: only those on such a pixel).
   uint32_t event_depth_fill = 0;
-  // Weight of the smoothness prior on the knots bundle adjustment moves (host/pipeline/motion_priors.hpp),
-  // with tracking's prior sigmas; 0: off (IncEventGS).
+  // Weight of the smoothness prior on the knots the initialisation and bundle adjustment move
+  // (host/pipeline/motion_priors.hpp), with tracking's prior sigmas; 0: off (IncEventGS).
   double smoothing_weight = 0.0;
   bool operator==(const MappingConfig&) const = default;
 };
