@@ -68,7 +68,8 @@ new_gaussians = 100
 # last 12 chunks' events at the tracked knots gives it (README, "Pose-free reconstruction").
 event_depth_chunks = 12
 # Free poses in bundle adjustment trade a sideways step for a pan as tracking would (4.0% ATE
-# against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%, README).
+# against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%) on the
+# tiny rooms, and lose on the 346x260 office at 0.1 s chunks (15% against 10.7%; README).
 smoothing_weight = 1.0
 
 [lr]
