@@ -79,7 +79,7 @@ TEST(MotionPriors, SmoothnessMeanIsTheNeighboursGeodesic) {
   // Knots 1 and 3 are unmoved, so the mean is where knot 2 was, and xi = Log(T mean^-1) the kick.
   EXPECT_LT(distance(priors[0].mean, on_path), 1e-12);
   EXPECT_LT((se3_log(trajectory.knot(2) * priors[0].mean.inverse(Eigen::Isometry)) - kick).norm(), 1e-12);
-  // Knot 1's mean moves with knot 2 (towards the kick), knot 3's too.
+  // Knot 1's mean moves with knot 2 (its right neighbour); knot 3, the last, gets no prior.
   for (size_t k : {size_t{1}, size_t{3}}) {
     const auto p = smoothness_priors(trajectory, k, k, Vector6d::Ones());
     if (k == 3) {
