@@ -3,8 +3,8 @@ file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.
 add_library(e2egs_host STATIC ${host_sources})
 target_include_directories(e2egs_host PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(e2egs_host
-  PUBLIC e2egs_engine Eigen3::Eigen
-  PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json HDF5::HDF5 tomlplusplus::tomlplusplus
+  PUBLIC e2egs_engine Eigen3::Eigen nlohmann_json::nlohmann_json  # host/eval/ate_json.hpp
+  PRIVATE OpenImageIO::OpenImageIO HDF5::HDF5 tomlplusplus::tomlplusplus
           e2egs_warnings)
 # Where Debian's hdf5-filter-plugin-blosc-serial puts the Blosc plugin, searched without
 # HDF5_PLUGIN_PATH (host/events/h5_support.cpp).

@@ -1,6 +1,7 @@
 // e2egs eval: trajectory accuracy (ATE, as evo_ape) and novel-view quality (PSNR raw and with
 // EventNeRF's colour correction, SSIM) of a reconstruction against ground truth.
 
+#include "host/eval/ate_json.hpp"
 #include "host/eval/image_eval.hpp"
 #include "host/eval/trajectory_metrics.hpp"
 #include "host/geometry/trajectory.hpp"
@@ -37,21 +38,16 @@ nlohmann::json trajectory_json(const EvalOptions& o, const host::Trajectory& est
     errors.push_back({{"t", e.t_estimate}, {"t_groundtruth", e.t_groundtruth}, {"error", e.error}});
   nlohmann::json rotation = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rotation.push_back({a.rotation(i, 0), a.rotation(i, 1), a.rotation(i, 2)});
-  return {{"estimate", o.est.string()},
-          {"groundtruth", o.gt.string()},
-          {"alignment", std::string(host::alignment_name(a.alignment))},
-          {"max_dt", o.max_dt},
-          {"estimate_poses", est.size()},
-          {"groundtruth_poses", gt.size()},
-          {"matched", a.matched},
-          {"ate", {{"rmse", a.rmse}, {"mean", a.mean}, {"median", a.median}, {"max", a.max}, {"min", a.min},
-                   {"std", a.stddev}}},
-          {"scale", a.scale},
-          {"rotation", rotation},
-          {"translation", {a.translation.x(), a.translation.y(), a.translation.z()}},
-          {"groundtruth_length", a.groundtruth_length},
-          {"matched_groundtruth_length", a.matched_groundtruth_length},
-          {"errors", errors}};
+  nlohmann::json j = host::ate_summary_json(a);
+  j["estimate"] = o.est.string();
+  j["groundtruth"] = o.gt.string();
+  j["max_dt"] = o.max_dt;
+  j["estimate_poses"] = est.size();
+  j["groundtruth_poses"] = gt.size();
+  j["rotation"] = rotation;
+  j["translation"] = {a.translation.x(), a.translation.y(), a.translation.z()};
+  j["errors"] = errors;
+  return j;
 }
 
 nlohmann::json images_json(const EvalOptions& o, const std::filesystem::path& render_list,

@@ -1,5 +1,6 @@
 #include "host/pipeline/run_outputs.hpp"
 
+#include "host/eval/ate_json.hpp"
 #include "host/eval/frame_list.hpp"
 #include "host/eval/image_eval.hpp"
 #include "host/eval/trajectory_metrics.hpp"
@@ -30,19 +31,6 @@ void write_text(const fs::path& path, const std::string& text) {
   });
 }
 
-json ate_json(const AteResult& ate) {
-  return {{"alignment", std::string(alignment_name(ate.alignment))},
-          {"matched", ate.matched},
-          {"rmse", ate.rmse},
-          {"mean", ate.mean},
-          {"median", ate.median},
-          {"max", ate.max},
-          {"std", ate.stddev},
-          {"scale", ate.scale},
-          {"groundtruth_length", ate.matched_groundtruth_length},
-          {"rmse_percent_of_length",
-           ate.matched_groundtruth_length > 0 ? 100.0 * ate.rmse / ate.matched_groundtruth_length : 0.0}};
-}
 
 }  // namespace
 
@@ -99,7 +87,7 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
     for (Alignment a : {Alignment::Se3, Alignment::Sim3}) {
       try {
         const AteResult r = compute_ate(estimate, *context.groundtruth, {a, 0.01});
-        ate[std::string(alignment_name(a))] = ate_json(r);
+        ate[std::string(alignment_name(a))] = ate_summary_json(r);
         if (a == Alignment::Sim3) {
           report.estimate.clear();
           add_trajectory_evaluation(report, r);

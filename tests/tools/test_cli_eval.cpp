@@ -59,7 +59,7 @@ TEST(CliEval, TrajectoryAteWithJsonAndReport) {
   EXPECT_TRUE(has(r.output, "ATE rmse")) << r.output;
   const nlohmann::json j = read_json(dir / "ate.json");
   EXPECT_EQ(j["trajectory"]["matched"], 30);
-  EXPECT_LT(j["trajectory"]["ate"]["rmse"].get<double>(), 1e-6);  // TUM files carry 9 digits
+  EXPECT_LT(j["trajectory"]["rmse"].get<double>(), 1e-6);  // TUM files carry 9 digits
   EXPECT_NEAR(j["trajectory"]["scale"].get<double>(), 2.0, 1e-6);
   EXPECT_EQ(j["trajectory"]["errors"].size(), 30u);
   EXPECT_FALSE(j.contains("images"));

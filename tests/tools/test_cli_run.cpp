@@ -87,6 +87,26 @@ TEST(CliRun, SameSeedSameDeviceGivesTheSameResult) {
   }
   EXPECT_EQ(read_text(dir / "a/trajectory.txt"), read_text(dir / "b/trajectory.txt"));
   EXPECT_EQ(read_text(dir / "a/gaussians.ply"), read_text(dir / "b/gaussians.ply"));
+
+  // `e2egs eval` on the written trajectory reads the same ATE summary, under the same keys, as
+  // metrics.json (eval adds the alignment and per-pose errors around it). trajectory.txt carries 9
+  // digits, hence the tolerance.
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "a/metrics.json"));
+  for (const char* align : {"se3", "sim3"}) {
+    SCOPED_TRACE(align);
+    const fs::path json = dir / (std::string(align) + ".json");
+    const CliResult e = run_cli("eval --align " + std::string(align) + " --max-dt 0.01 --est " +
+                                (dir / "a/trajectory.txt").string() + " --gt " + (data / "groundtruth.txt").string() +
+                                " --json " + json.string());
+    ASSERT_EQ(e.exit_code, 0) << e.output;
+    const nlohmann::json run = m["ate"][align], eval = nlohmann::json::parse(read_text(json))["trajectory"];
+    ASSERT_TRUE(run.contains("rmse")) << run.dump();
+    for (const auto& [key, value] : run.items()) {
+      ASSERT_TRUE(eval.contains(key)) << key;
+      if (value.is_number_float()) EXPECT_NEAR(eval[key].get<double>(), value.get<double>(), 1e-6) << key;
+      else EXPECT_EQ(eval[key], value) << key;
+    }
+  }
 }
 
 // The tiny dataset as another layout would hold it: its events, a TUM-VIE calibration JSON (pinhole,

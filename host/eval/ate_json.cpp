@@ -1,0 +1,22 @@
+#include "host/eval/ate_json.hpp"
+
+namespace e2egs::host {
+
+nlohmann::json ate_summary_json(const AteResult& ate) {
+  const double percent =
+      ate.matched_groundtruth_length > 0 ? 100.0 * ate.rmse / ate.matched_groundtruth_length : 0.0;
+  return {{"alignment", std::string(alignment_name(ate.alignment))},
+          {"matched", ate.matched},
+          {"rmse", ate.rmse},
+          {"mean", ate.mean},
+          {"median", ate.median},
+          {"max", ate.max},
+          {"min", ate.min},
+          {"std", ate.stddev},
+          {"scale", ate.scale},
+          {"groundtruth_length", ate.groundtruth_length},
+          {"matched_groundtruth_length", ate.matched_groundtruth_length},
+          {"rmse_percent_of_length", percent}};
+}
+
+}  // namespace e2egs::host
