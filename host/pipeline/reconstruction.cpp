@@ -84,6 +84,7 @@ struct Reconstruction::State {
   // init.event_depth_planes planes over [init.depth_min, init.depth_max]) and slides the Gaussians
   // on its kept pixels along that view's rays to their depth.
   struct SweptPlacement {
+    bool swept = false;  // false: the span held fewer than two events
     size_t pixels_kept = 0, moved = 0;
   };
   SweptPlacement place_at_swept_depth(double t0, double t1, const Eigen::Isometry3d& reference, uint32_t fill_radius);
@@ -272,7 +273,7 @@ Reconstruction::State::SweptPlacement Reconstruction::State::place_at_swept_dept
   sweep.fill_radius = fill_radius;
   const EventDepthResult swept = event_depth(
       events, first, last, camera, [&](double t) { return trajectory.pose_at(t); }, reference, sweep);
-  SweptPlacement placed{swept.pixels_kept, 0};
+  SweptPlacement placed{true, swept.pixels_kept, 0};
   if (swept.pixels_kept > 0) {
     std::vector<shared::GaussianParams> gaussians = trainer.model().download();
     placed.moved = place_at_depth(gaussians, camera, swept.depth, reference);
@@ -292,12 +293,10 @@ void Reconstruction::State::place_at_event_depth(size_t init_chunks) {
 void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
   const size_t span = std::min<size_t>(config.mapping.event_depth_chunks, last_chunk + 1);
   const double t0 = boundaries[last_chunk + 1 - span], t1 = boundaries[last_chunk + 1];
-  const auto [first, last] = events.index_range(t0, t1);
-  if (last - first < 2) return;
   // The middle view sees most of what the span's events saw (the motion search's reason too).
   const SweptPlacement placed =
       place_at_swept_depth(t0, t1, trajectory.pose_at(0.5 * (t0 + t1)), config.mapping.event_depth_fill);
-  window_depths.push_back({last_chunk, t0, t1, placed.pixels_kept, placed.moved});
+  if (placed.swept) window_depths.push_back({last_chunk, t0, t1, placed.pixels_kept, placed.moved});
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
