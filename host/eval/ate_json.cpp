@@ -2,9 +2,11 @@
 
 namespace e2egs::host {
 
+double ate_percent_of_length(const AteResult& ate) {
+  return ate.matched_groundtruth_length > 0 ? 100.0 * ate.rmse / ate.matched_groundtruth_length : 0.0;
+}
+
 nlohmann::json ate_summary_json(const AteResult& ate) {
-  const double percent =
-      ate.matched_groundtruth_length > 0 ? 100.0 * ate.rmse / ate.matched_groundtruth_length : 0.0;
   return {{"alignment", std::string(alignment_name(ate.alignment))},
           {"matched", ate.matched},
           {"rmse", ate.rmse},
@@ -16,7 +18,7 @@ nlohmann::json ate_summary_json(const AteResult& ate) {
           {"scale", ate.scale},
           {"groundtruth_length", ate.groundtruth_length},
           {"matched_groundtruth_length", ate.matched_groundtruth_length},
-          {"rmse_percent_of_length", percent}};
+          {"rmse_percent_of_length", ate_percent_of_length(ate)}};
 }
 
 }  // namespace e2egs::host

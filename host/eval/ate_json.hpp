@@ -13,4 +13,8 @@ namespace e2egs::host {
 // ground truth's path), matched_groundtruth_length, rmse_percent_of_length (of the matched path)}.
 nlohmann::json ate_summary_json(const AteResult& ate);
 
+// 100 rmse / matched_groundtruth_length (0 for a path of no length): the summary's
+// rmse_percent_of_length, and what the report prints.
+double ate_percent_of_length(const AteResult& ate);
+
 }  // namespace e2egs::host

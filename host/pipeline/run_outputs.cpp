@@ -31,7 +31,6 @@ void write_text(const fs::path& path, const std::string& text) {
   });
 }
 
-
 }  // namespace
 
 void write_state(const fs::path& out, Reconstruction& reconstruction, const Config& config) {
@@ -93,7 +92,7 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
           add_trajectory_evaluation(report, r);
         } else {
           report.metrics.push_back({"ATE SE(3) RMSE", fmt::format("{:.4f} m ({:.2f}% of {:.3f} m)", r.rmse,
-                                                                  100.0 * r.rmse / r.matched_groundtruth_length,
+                                                                  ate_percent_of_length(r),
                                                                   r.matched_groundtruth_length)});
         }
       } catch (const InputError& e) {

@@ -1,5 +1,5 @@
 // e2egs depth as a user runs it: the space sweep of a simulated room at its ground-truth poses
-// against the simulator's depth, and its refusals.
+// against the simulator's depth, the focus profile around those poses, and its refusals.
 
 #include "host/io/image_io.hpp"
 #include "tests/temp_dir.hpp"
@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <regex>
+#include <sstream>
 
 namespace e2egs::testing {
 namespace {
@@ -51,6 +53,62 @@ TEST(CliDepth, SweepsTheRoomToItsDepthAtTheGroundTruthPoses) {
     kept += d > 0;
   }
   EXPECT_GT(kept, depth.pixels.size() / 50);
+}
+
+// The focus change along a profile row ("x", "rot y (pan)", ...) at the six step multiples.
+std::vector<double> profile_row(const std::string& output, const std::string& name) {
+  const size_t at = output.find("\n" + name + "  ");
+  if (at == std::string::npos) return {};
+  std::istringstream line(output.substr(at + 1 + name.size(), output.find('\n', at + 1) - at - 1 - name.size()));
+  std::vector<double> values;
+  for (double v; line >> v;) values.push_back(v);
+  return values;
+}
+
+TEST(CliDepth, FocusProfilePeaksAtTheTruthAndIsFlatWhereAStepLooksLikeAPan) {
+  const CliResult r = run_cli("depth --data " + room().string() + " --trajectory " +
+                              (room() / "groundtruth.txt").string() +
+                              " --t0 0 --t1 0.3 --reference-time 0.15 --depth-min 2.5 --depth-max 6 --focus-profile 0.15");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::map<std::string, std::vector<double>> rows;
+  for (const char* name : {"x", "y", "rot x (tilt)", "rot y (pan)", "x for pan", "y for tilt"}) {
+    rows[name] = profile_row(r.output, name);
+    ASSERT_EQ(rows[name].size(), 6u) << name << "\n" << r.output;
+  }
+  // Two steps (2 cm, 0.4 degrees) off the truth along an axis defocus the rays.
+  for (const char* name : {"x", "y", "rot x (tilt)", "rot y (pan)"}) {
+    EXPECT_LT(rows[name].front(), 0.0) << name << "\n" << r.output;
+    EXPECT_LT(rows[name].back(), 0.0) << name << "\n" << r.output;
+  }
+  // A sideways step with the pan that keeps a point at the range's harmonic-mean depth in place
+  // moves the room's 2.6-5 m edges by a fraction of a pixel: the focus hardly sees it (measured:
+  // 0.08 against 0.41-0.43 for the step alone; README, "What ray focus can and cannot tell").
+  auto largest = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  auto at_two_steps = [](const std::vector<double>& v) { return std::min(std::abs(v.front()), std::abs(v.back())); };
+  EXPECT_LT(largest(rows["x for pan"]), 0.5 * std::min(at_two_steps(rows["x"]), at_two_steps(rows["rot y (pan)"])))
+      << r.output;
+  EXPECT_LT(largest(rows["y for tilt"]), 0.5 * std::min(at_two_steps(rows["y"]), at_two_steps(rows["rot x (tilt)"])))
+      << r.output;
+}
+
+TEST(CliDepth, RefusesAProfileOutsideTheEventsAndAProfileWithAnOutput) {
+  TempDir dir;
+  const std::string base = "depth --data " + room().string() + " --trajectory " + (room() / "groundtruth.txt").string() +
+                           " --t0 0 --t1 0.3 --depth-min 2.5 --depth-max 6";
+  CliResult r = run_cli(base + " --focus-profile 0.5");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "--focus-profile") && has(r.output, "outside")) << r.output;
+  r = run_cli(base + " --focus-profile 0.1 --out " + (dir / "c.exr").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "--focus-profile") && has(r.output, "--out")) << r.output;
+  r = run_cli(base);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "--out is required")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "c.exr"));
 }
 
 TEST(CliDepth, RefusesTimesOutsideTheTrajectoryAndAnInvertedRange) {

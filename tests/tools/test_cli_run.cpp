@@ -78,7 +78,7 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
   EXPECT_EQ(read_text(dir / "taken/keep.txt"), "mine");
 }
 
-TEST(CliRun, SameSeedSameDeviceGivesTheSameResult) {
+TEST(CliRun, SameSeedSameDeviceGivesTheSameResultAndEvalReadsItAsTheRunDid) {
   TempDir dir;
   const fs::path data = tiny_dataset();
   for (const char* name : {"a", "b"}) {
