@@ -7,6 +7,7 @@
 
 #include "splat/splat_shared.h"
 #include "common/compute.glsl"
+#include "splat/gaussian_math.glsl"
 
 layout(local_size_x = SPLAT_WORKGROUP_SIZE) in;
 layout(std430, binding = SPLAT_EMIT_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
@@ -25,14 +26,16 @@ void main() {
   const ProjectedGaussian g = projected[id];
   entry_begin[id] = offsets[j];
   if (g.tiles_touched == 0u) return;
-  // The same rectangle as project.comp computed.
+  // The same rectangle and ellipse test as project.comp's count, on the values it stored.
   const vec2 mean = vec2(g.mean_x, g.mean_y);
   const float r = float(g.radius);
   const ivec2 tile_min = clamp(ivec2(floor((mean - r) / SPLAT_TILE)), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   const ivec2 tile_max = clamp(ivec2(floor((mean + r) / SPLAT_TILE)) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   uint slot = offsets[j];
+  const uint end = slot + g.tiles_touched;  // never past the count the scan reserved
   for (int ty = tile_min.y; ty < tile_max.y; ++ty)
     for (int tx = tile_min.x; tx < tile_max.x; ++tx) {
+      if (slot == end || !ellipse_reaches_tile(mean, vec3(g.conic_a, g.conic_b, g.conic_c), g.opacity, tx, ty)) continue;
       tile_keys[slot] = uint(ty) * pc.tiles_x + uint(tx);
       entry_ids[slot] = slot;
       entry_gaussians[slot] = id;

@@ -24,4 +24,31 @@ vec2 tangent_limits(SplatCameraPush cam) {
               SPLAT_TANGENT_CLAMP * max(cam.cy + 0.5, float(cam.height) - 0.5 - cam.cy) / cam.fy);
 }
 
+// Whether tile (tx, ty) holds a pixel centre where the Gaussian's alpha can reach 1/255, i.e. where
+// q = d^T conic d <= 2 ln(255 opacity) (d = pixel - mean), the rasteriser's skip test written as a
+// quadratic form. The minimum of q over the tile's rectangle of pixel centres is at the mean when
+// it lies inside, else on an edge, where q is a 1-D quadratic minimised by clamping. Its square
+// bounding box alone (the radius) lists an elongated footprint in tiles it never reaches; this
+// leaves them out. The small relative margin keeps every tile the float rasteriser could use.
+// project.comp counts with it and emit_intersections.comp emits with it, on the same float inputs:
+// `precise` forbids the compiler to contract or reorder differently in the two, so both agree.
+bool ellipse_reaches_tile(vec2 mean, vec3 conic, float opacity, int tx, int ty) {
+  precise const float q_max = 2.0 * log(255.0 * opacity) * (1.0 + 1e-3) + 1e-3;
+  precise const vec2 lo = vec2(tx, ty) * float(SPLAT_TILE) - mean;
+  precise const vec2 hi = lo + float(SPLAT_TILE - 1);
+  if (lo.x <= 0.0 && hi.x >= 0.0 && lo.y <= 0.0 && hi.y >= 0.0) return true;
+  const float a = conic.x, b = conic.y, c = conic.z;
+  precise float q = 1e30;
+  for (int k = 0; k < 2; ++k) {
+    const float dx = k == 0 ? lo.x : hi.x;  // a vertical edge: dy minimises c dy^2 + 2 b dx dy
+    precise const float dy = clamp(-b * dx / c, lo.y, hi.y);
+    precise const float on_vertical = a * dx * dx + 2.0 * b * dx * dy + c * dy * dy;
+    const float ey = k == 0 ? lo.y : hi.y;  // a horizontal edge
+    precise const float ex = clamp(-b * ey / a, lo.x, hi.x);
+    precise const float on_horizontal = a * ex * ex + 2.0 * b * ex * ey + c * ey * ey;
+    q = min(q, min(on_vertical, on_horizontal));
+  }
+  return q <= q_max;
+}
+
 #endif

@@ -1,5 +1,6 @@
 #version 460
-// Per Gaussian: camera point, EWA 2D covariance, conic, radius, tiles touched, depth sort key.
+// Per Gaussian: camera point, EWA 2D covariance, conic, radius, tiles touched (those of its
+// radius's square its ellipse reaches), depth sort key.
 #extension GL_GOOGLE_include_directive : require
 
 #include "splat/splat_shared.h"
@@ -60,12 +61,19 @@ void main() {
   // Tiles whose pixels lie within [mean - r, mean + r] (pixel i sits in tile i / 16).
   const ivec2 tile_min = clamp(ivec2(floor((mean - radius_f) / SPLAT_TILE)), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   const ivec2 tile_max = clamp(ivec2(floor((mean + radius_f) / SPLAT_TILE)) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
-  const uint tiles = uint(max(tile_max.x - tile_min.x, 0) * max(tile_max.y - tile_min.y, 0));
-  if (tiles == 0u || !(radius_f < 1e6)) {
+  if (!(radius_f < 1e6)) {
     cull(i);
     return;
   }
-  projected[i] = ProjectedGaussian(mean.x, mean.y, c / det, -b / det, a / det, p.z, opacity,
+  const vec3 conic = vec3(c / det, -b / det, a / det);
+  uint tiles = 0u;
+  for (int ty = tile_min.y; ty < tile_max.y; ++ty)
+    for (int tx = tile_min.x; tx < tile_max.x; ++tx) tiles += ellipse_reaches_tile(mean, conic, opacity, tx, ty) ? 1u : 0u;
+  if (tiles == 0u) {
+    cull(i);
+    return;
+  }
+  projected[i] = ProjectedGaussian(mean.x, mean.y, conic.x, conic.y, conic.z, p.z, opacity,
                                    max(0.0, 0.5 + float(SPLAT_SH_C0) * g.f_dc), uint(radius_f), tiles,
                                    uint[2](0u, 0u));
   depth_keys[i] = floatBitsToUint(p.z);

@@ -6,6 +6,7 @@
 #include "tests/reference/splat_reference.hpp"
 #include "tests/splat/gpu_scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -92,7 +93,7 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 
   // Projection of every Gaussian that is on screen.
   const auto projected = renderer.download_projected(uint32_t(params.size()));
-  size_t visible = 0;
+  size_t visible = 0, tiles_listed = 0, tiles_in_squares = 0;
   for (size_t k = 0; k < scene.size(); ++k) {
     const reference::Projected& r = expected.projected[k];
     const shared::ProjectedGaussian& g = projected[k];
@@ -110,8 +111,37 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
     const double conic_scale = r.conic.cwiseAbs().maxCoeff();
     for (int a = 0; a < 3; ++a) EXPECT_NEAR((&g.conic_a)[a], r.conic[a], 1e-4 * conic_scale) << k << " conic " << a;
     EXPECT_LE(std::abs(int(g.radius) - r.radius), 1) << k;  // ceil of a float may round across
+
+    // Tiles listed: at least every tile where the oracle's alpha reaches 1/255 at a pixel centre
+    // (none it needs is dropped), at most the tiles of the GPU's own radius square.
+    const int tile = SPLAT_TILE, tiles_x = (c.width + tile - 1) / tile, tiles_y = (c.height + tile - 1) / tile;
+    auto tile_range = [&](double centre, double radius, int tiles) {
+      return std::pair{std::clamp(int(std::floor((centre - radius) / tile)), 0, tiles),
+                       std::clamp(int(std::floor((centre + radius) / tile)) + 1, 0, tiles)};
+    };
+    const auto [x0, x1] = tile_range(g.mean_x, g.radius, tiles_x);
+    const auto [y0, y1] = tile_range(g.mean_y, g.radius, tiles_y);
+    const uint32_t square = uint32_t((x1 - x0) * (y1 - y0));
+    uint32_t reached = 0;
+    for (int ty = 0; ty < tiles_y; ++ty)
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        bool any = false;
+        for (int v = ty * tile; v < std::min(c.height, (ty + 1) * tile) && !any; ++v)
+          for (int u = tx * tile; u < std::min(c.width, (tx + 1) * tile) && !any; ++u) {
+            const Eigen::Vector2d d = Eigen::Vector2d(u, v) - r.mean2d;
+            const double q = r.conic[0] * d.x() * d.x() + 2 * r.conic[1] * d.x() * d.y() + r.conic[2] * d.y() * d.y();
+            any = r.opacity * std::exp(-0.5 * q) >= 1.0 / 255.0 * (1 + 1e-4);
+          }
+        reached += any;
+      }
+    EXPECT_GE(g.tiles_touched, reached) << k;
+    EXPECT_LE(g.tiles_touched, square) << k;
+    tiles_listed += g.tiles_touched;
+    tiles_in_squares += square;
   }
   EXPECT_GT(visible, 0u);
+  // The hard scene's elongated footprints leave tiles of their squares unreached.
+  EXPECT_LT(tiles_listed, tiles_in_squares);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SplatForwardTest,
