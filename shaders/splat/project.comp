@@ -61,18 +61,16 @@ void main() {
   // Tiles whose pixels lie within [mean - r, mean + r] (pixel i sits in tile i / 16).
   const ivec2 tile_min = clamp(ivec2(floor((mean - radius_f) / SPLAT_TILE)), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   const ivec2 tile_max = clamp(ivec2(floor((mean + radius_f) / SPLAT_TILE)) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
-  if (!(radius_f < 1e6)) {
+  if (tile_max.x <= tile_min.x || tile_max.y <= tile_min.y || !(radius_f < 1e6)) {
     cull(i);
     return;
   }
+  // A Gaussian whose square is on screen stays visible (radius > 0: the densifier counts the
+  // render) even where its ellipse reaches no tile; it then has no entries.
   const vec3 conic = vec3(c / det, -b / det, a / det);
   uint tiles = 0u;
   for (int ty = tile_min.y; ty < tile_max.y; ++ty)
     for (int tx = tile_min.x; tx < tile_max.x; ++tx) tiles += ellipse_reaches_tile(mean, conic, opacity, tx, ty) ? 1u : 0u;
-  if (tiles == 0u) {
-    cull(i);
-    return;
-  }
   projected[i] = ProjectedGaussian(mean.x, mean.y, conic.x, conic.y, conic.z, p.z, opacity,
                                    max(0.0, 0.5 + float(SPLAT_SH_C0) * g.f_dc), uint(radius_f), tiles,
                                    uint[2](0u, 0u));
