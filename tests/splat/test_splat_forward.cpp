@@ -93,7 +93,12 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 
   // Projection of every Gaussian that is on screen.
   const auto projected = renderer.download_projected(uint32_t(params.size()));
-  size_t visible = 0, tiles_listed = 0, tiles_in_squares = 0;
+  const int tile = SPLAT_TILE, tiles_x = (c.width + tile - 1) / tile, tiles_y = (c.height + tile - 1) / tile;
+  auto tile_range = [&](double centre, double radius, int tiles) {
+    return std::pair{std::clamp(int(std::floor((centre - radius) / tile)), 0, tiles),
+                     std::clamp(int(std::floor((centre + radius) / tile)) + 1, 0, tiles)};
+  };
+  size_t visible = 0, visible_without_tiles = 0, tiles_listed = 0, tiles_in_squares = 0;
   for (size_t k = 0; k < scene.size(); ++k) {
     const reference::Projected& r = expected.projected[k];
     const shared::ProjectedGaussian& g = projected[k];
@@ -101,8 +106,17 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
       EXPECT_EQ(g.radius, 0u) << "Gaussian " << k << " should be culled";
       continue;
     }
-    if (g.radius == 0) continue;  // off screen: the GPU drops it, the oracle keeps it (no effect)
+    if (g.radius == 0) {
+      // Off screen: the GPU drops it, the oracle keeps it (no effect on the image). Only then: the
+      // densifier counts a render for every visible Gaussian, so the tile lists must not decide
+      // visibility (the oracle's square shrunk by a pixel, for the float radius's rounding).
+      const auto [ox0, ox1] = tile_range(r.mean2d.x(), r.radius - 1.01, tiles_x);
+      const auto [oy0, oy1] = tile_range(r.mean2d.y(), r.radius - 1.01, tiles_y);
+      EXPECT_TRUE(ox1 <= ox0 || oy1 <= oy0) << "Gaussian " << k << " has its square on screen yet is not visible";
+      continue;
+    }
     ++visible;
+    visible_without_tiles += g.tiles_touched == 0;
     EXPECT_NEAR(g.mean_x, r.mean2d.x(), 1e-3 * (1 + std::fabs(r.mean2d.x()))) << k;
     EXPECT_NEAR(g.mean_y, r.mean2d.y(), 1e-3 * (1 + std::fabs(r.mean2d.y()))) << k;
     EXPECT_NEAR(g.depth, r.depth, 1e-5 * r.depth) << k;
@@ -114,11 +128,6 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 
     // Tiles listed: at least every tile where the oracle's alpha reaches 1/255 at a pixel centre
     // (none it needs is dropped), at most the tiles of the GPU's own radius square.
-    const int tile = SPLAT_TILE, tiles_x = (c.width + tile - 1) / tile, tiles_y = (c.height + tile - 1) / tile;
-    auto tile_range = [&](double centre, double radius, int tiles) {
-      return std::pair{std::clamp(int(std::floor((centre - radius) / tile)), 0, tiles),
-                       std::clamp(int(std::floor((centre + radius) / tile)) + 1, 0, tiles)};
-    };
     const auto [x0, x1] = tile_range(g.mean_x, g.radius, tiles_x);
     const auto [y0, y1] = tile_range(g.mean_y, g.radius, tiles_y);
     const uint32_t square = uint32_t((x1 - x0) * (y1 - y0));
@@ -140,6 +149,9 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
     tiles_in_squares += square;
   }
   EXPECT_GT(visible, 0u);
+  // The 1500-Gaussian scene has Gaussians whose square is on screen and whose ellipse reaches no
+  // tile (11 at the time of writing): the case the visibility check above is about.
+  if (scene.size() >= 1000) EXPECT_GT(visible_without_tiles, 0u);
   // The hard scene's elongated footprints leave tiles of their squares unreached.
   EXPECT_LT(tiles_listed, tiles_in_squares);
 }
