@@ -123,6 +123,12 @@ struct TrackingConfig {
   double prior_weight = 0.0;
   double prior_sigma_translation = 0.01;  // scene units
   double prior_sigma_rotation = 0.2;      // degrees
+  // Diagnostics that need the ground truth (not pose-free). groundtruth_oracle: the initial knots
+  // are the truth's, each tracked knot is compared with the truth and then put at it, and no other
+  // stage moves a knot, so that the map is built at the true poses. retrack_final: after the final bundle
+  // adjustment every chunk is tracked once more on the final map, from the truth's knots.
+  bool groundtruth_oracle = false;
+  bool retrack_final = false;
   bool operator==(const TrackingConfig&) const = default;
 };
 

@@ -148,6 +148,13 @@ void visit_config(C& c, V& v) {
          "sigma of the prior's translation axes, scene units");
   v.real("prior_sigma_rotation", c.tracking.prior_sigma_rotation, kPositive,
          "sigma of the prior's rotation axes, degrees");
+  v.boolean("groundtruth_oracle", c.tracking.groundtruth_oracle,
+            "diagnostic oracle: the map is built at the true poses (initial knots from the ground truth, no stage "
+            "but tracking moves a knot); each tracked knot's error against the truth goes to metrics.json, then "
+            "the knot is put at the truth");
+  v.boolean("retrack_final", c.tracking.retrack_final,
+            "diagnostic: after the final bundle adjustment every chunk is tracked again on the final map from the "
+            "ground truth's knots, its error to metrics.json (the written trajectory stays the run's)");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

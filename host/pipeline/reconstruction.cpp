@@ -91,6 +91,14 @@ struct Reconstruction::State {
   void place_at_event_depth(size_t init_chunks);
   void place_at_window_depth(size_t last_chunk);
   void add_tracking_knot(size_t chunk);
+  // The ground truth's pose at knot k's time relative to its first pose (knot 0 is the identity).
+  Eigen::Isometry3d groundtruth_knot(size_t k) const;
+  bool has_groundtruth() const { return groundtruth && !groundtruth->empty(); }
+  bool tracking_oracle() const { return config.tracking.groundtruth_oracle && has_groundtruth(); }
+  // Knot chunk + 1 against the truth, knot chunk being the truth's (tracking.groundtruth_oracle).
+  TrackingError tracking_error(size_t chunk) const;
+  void track(size_t chunk, const char* stage);
+  void retrack_on_final_map(size_t init_chunks);
   void insert_gaussians(size_t chunk);
   void run_stage(const StageSpec& spec);
   void snapshot();
@@ -127,6 +135,7 @@ struct Reconstruction::State {
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
   std::vector<WindowDepth> window_depths;
+  std::vector<TrackingError> oracle_errors, retrack_errors;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
   size_t current_chunk = 0;
@@ -146,6 +155,7 @@ uint32_t Reconstruction::State::planned_iterations() const {
     if (c.mapping.global_every > 0 && (chunk + 1) % c.mapping.global_every == 0) total += c.mapping.global_iterations;
   }
   total += c.mapping.final_iterations;
+  if (c.tracking.retrack_final && has_groundtruth()) total += uint64_t{c.tracking.iterations} * (n - init);
   return static_cast<uint32_t>(std::min<uint64_t>(total, UINT32_MAX));
 }
 
@@ -188,16 +198,12 @@ void Reconstruction::State::dump(const SampledWindow& window, size_t chunk, cons
 
 void Reconstruction::State::initialise(const std::function<void(const std::string&)>& warn_) {
   const size_t init_chunks = std::max<size_t>(1, std::min<size_t>(config.init.chunks, chunks()));
-  const bool oracle = config.init.groundtruth_poses && groundtruth && !groundtruth->empty();
+  const bool oracle = (config.init.groundtruth_poses || config.tracking.groundtruth_oracle) && has_groundtruth();
   if (config.init.groundtruth_poses && !oracle) warn_("init.groundtruth_poses: no ground truth; the knots start at identity");
-  for (size_t k = 0; k <= init_chunks; ++k) {
-    Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
-    if (oracle) {  // relative to the first knot, so that knot 0 stays the identity
-      const Eigen::Isometry3d T_wc0 = groundtruth->pose_at(boundaries[0], OutOfRange::Clamp);
-      T_cw = (T_wc0.inverse(Eigen::Isometry) * groundtruth->pose_at(boundaries[k], OutOfRange::Clamp)).inverse(Eigen::Isometry);
-    }
-    trajectory.add_knot(boundaries[k], T_cw);
-  }
+  if ((config.tracking.groundtruth_oracle || config.tracking.retrack_final) && !has_groundtruth())
+    warn_("tracking.groundtruth_oracle / retrack_final: no ground truth; nothing is compared");
+  for (size_t k = 0; k <= init_chunks; ++k)
+    trajectory.add_knot(boundaries[k], oracle ? groundtruth_knot(k) : Eigen::Isometry3d::Identity());
   knots_known = oracle;
   if (config.init.motion == InitMotion::Sweep && !oracle) {
     const auto [first, last] = events.index_range(boundaries[0], boundaries[init_chunks]);
@@ -308,6 +314,50 @@ void Reconstruction::State::add_tracking_knot(size_t chunk) {
   pose_adam.reset(k);
 }
 
+Eigen::Isometry3d Reconstruction::State::groundtruth_knot(size_t k) const {
+  const Eigen::Isometry3d T_wc0 = groundtruth->pose_at(boundaries[0], OutOfRange::Clamp);
+  return (T_wc0.inverse(Eigen::Isometry) * groundtruth->pose_at(boundaries[k], OutOfRange::Clamp)).inverse(Eigen::Isometry);
+}
+
+Reconstruction::TrackingError Reconstruction::State::tracking_error(size_t chunk) const {
+  const size_t k = chunk + 1;
+  const Eigen::Isometry3d truth_inverse = groundtruth_knot(k).inverse(Eigen::Isometry);
+  return {chunk, se3_log(trajectory.knot(k) * truth_inverse), se3_log(constant_velocity_seed * truth_inverse),
+          se3_log(groundtruth_knot(k) * groundtruth_knot(k - 1).inverse(Eigen::Isometry))};
+}
+
+void Reconstruction::State::track(size_t chunk, const char* stage) {
+  const auto [first, last] = events.index_range(boundaries[chunk], boundaries[chunk + 1]);
+  if (last - first < 2) {
+    if (warn)
+      warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
+                       boundaries[chunk], boundaries[chunk + 1]));
+    return;
+  }
+  run_stage({stage, chunk, chunk, config.tracking.iterations, false, chunk + 1, chunk + 1, config.tracking.lr_pose,
+             true, true});
+}
+
+void Reconstruction::State::retrack_on_final_map(size_t init_chunks) {
+  // The run's trajectory is what the caller writes, whatever happens here (Ctrl-C included).
+  const KnotTrajectory estimate = trajectory;
+  struct Restore {
+    State& s;
+    const KnotTrajectory& kept;
+    ~Restore() { s.trajectory = s.good_trajectory = kept; }
+  } restore_on_exit{*this, estimate};
+  for (size_t k = 0; k <= init_chunks; ++k) trajectory.set_knot(k, groundtruth_knot(k));
+  for (size_t chunk = init_chunks; chunk < chunks(); ++chunk) {
+    current_chunk = chunk;
+    const size_t k = chunk + 1;
+    seed_at_constant_velocity(k);
+    constant_velocity_seed = trajectory.knot(k);
+    track(chunk, "retrack");
+    retrack_errors.push_back(tracking_error(chunk));
+    trajectory.set_knot(k, groundtruth_knot(k));
+  }
+}
+
 void Reconstruction::State::insert_gaussians(size_t chunk) {
   GaussianModel& model = trainer.model();
   const uint32_t room = model.capacity() - model.count();
@@ -381,7 +431,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   // Shared velocity: knot k = Exp(s_k xi) T_anchor with s_k the time from the anchor in units of the
   // first segment; V = Exp(xi) takes the Adam steps (gradient sum_k s_k g_k, the first-order pull-back
   // of the knots' left perturbations), and the knots are set from it after each step.
-  const bool shared_velocity = spec.shared_velocity && spec.first_knot >= 1 && spec.first_knot <= spec.last_knot;
+  const bool shared_velocity =
+      spec.shared_velocity && spec.first_knot >= 1 && spec.first_knot <= spec.last_knot && !tracking_oracle();
   const size_t anchor = spec.first_knot - 1;
   Eigen::Isometry3d velocity = Eigen::Isometry3d::Identity();
   PoseAdam velocity_adam(PoseAdamSettings{spec.pose_learning_rate});
@@ -399,7 +450,9 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     settings.first_knot = 1, settings.last_knot = 0;  // the trainer leaves the knots to V
   }
   settings.pose_learning_rate = spec.pose_learning_rate;
-  if (spec.pose_learning_rate == 0.0) settings.first_knot = 1, settings.last_knot = 0;  // the poses stay
+  // The tracking oracle builds the map at the true poses: only tracking moves a knot, and the truth replaces it.
+  if (tracking_oracle() && !spec.motion_prior) settings.pose_learning_rate = 0.0;
+  if (settings.pose_learning_rate == 0.0) settings.first_knot = 1, settings.last_knot = 0;  // the poses stay
   if (spec.motion_prior && config.tracking.prior_weight > 0) {
     settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,
                                     motion_prior_precision(config.tracking.prior_weight,
@@ -542,7 +595,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   // identity only after it has moved the knots, and the initialisation then runs again.
   if (c.init.event_depth && s.knots_known) s.place_at_event_depth(init_chunks);
 
-  if (c.init.growing && !c.init.groundtruth_poses) {
+  if (c.init.growing && !c.init.groundtruth_poses && !s.tracking_oracle()) {
     uint32_t done = 0;
     for (size_t phase = 1; phase <= init_chunks; ++phase) {
       if (phase >= 2) s.seed_at_constant_velocity(phase);
@@ -565,13 +618,10 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   for (size_t chunk = init_chunks; chunk < n; ++chunk) {
     s.current_chunk = chunk;
     s.add_tracking_knot(chunk);
-    const auto [first, last] = s.events.index_range(s.boundaries[chunk], s.boundaries[chunk + 1]);
-    if (last - first < 2) {
-      warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
-                       s.boundaries[chunk], s.boundaries[chunk + 1]));
-    } else {
-      s.run_stage({"tracking", chunk, chunk, c.tracking.iterations, false, chunk + 1, chunk + 1, c.tracking.lr_pose, true,
-                   true});
+    s.track(chunk, "tracking");
+    if (s.tracking_oracle()) {
+      s.oracle_errors.push_back(s.tracking_error(chunk));
+      s.trajectory.set_knot(chunk + 1, s.groundtruth_knot(chunk + 1));
     }
     if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
       const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;
@@ -586,6 +636,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   }
   s.current_chunk = n - 1;
   s.run_stage({"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false});
+  if (c.tracking.retrack_final && s.has_groundtruth()) s.retrack_on_final_map(init_chunks);
 }
 
 void Reconstruction::set_dump_folder(const std::filesystem::path& folder) { state_->dump_folder = folder; }
@@ -601,6 +652,12 @@ const std::vector<StageStatistics>& Reconstruction::stages() const { return stat
 const std::optional<SweepMotionResult>& Reconstruction::initial_motion() const { return state_->initial_motion; }
 const std::vector<Reconstruction::WindowDepth>& Reconstruction::window_depths() const {
   return state_->window_depths;
+}
+const std::vector<Reconstruction::TrackingError>& Reconstruction::oracle_tracking_errors() const {
+  return state_->oracle_errors;
+}
+const std::vector<Reconstruction::TrackingError>& Reconstruction::retracking_errors() const {
+  return state_->retrack_errors;
 }
 const std::vector<LossSample>& Reconstruction::losses() const { return state_->losses; }
 uint32_t Reconstruction::total_iterations() const { return state_->iterations_done; }

@@ -105,6 +105,16 @@ class Reconstruction {
     size_t moved = 0;           // Gaussians slid to it
   };
   const std::vector<WindowDepth>& window_depths() const;
+  // The diagnostics tracking.groundtruth_oracle and tracking.retrack_final: per tracked chunk, the
+  // errors of the tracked knot and of its constant-velocity seed against the ground truth's knot,
+  // Log(T T_true^-1) in the camera frame ([rho; theta], scene units and radians), and the true
+  // motion of the chunk, Log(T_true(k) T(k-1)^-1), where knot k - 1 is the truth's.
+  struct TrackingError {
+    size_t chunk = 0;
+    Vector6d tracked = Vector6d::Zero(), seed = Vector6d::Zero(), motion = Vector6d::Zero();
+  };
+  const std::vector<TrackingError>& oracle_tracking_errors() const;  // during the run, on the map so far
+  const std::vector<TrackingError>& retracking_errors() const;       // after it, on the final map
   const std::vector<LossSample>& losses() const;
   uint32_t total_iterations() const;
   uint64_t events_used() const;

@@ -71,6 +71,32 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
                         {"gaussians_moved", w.moved}});
     metrics["window_depth"] = sweeps;
   }
+  auto tracking_errors = [](const std::vector<Reconstruction::TrackingError>& errors) {
+    // Per chunk [x, y, z] in scene units and [x, y, z] in degrees (camera frame), and their RMS norms.
+    auto parts = [](const Vector6d& e) {
+      const Eigen::Vector3d degrees = e.tail<3>() * (180.0 / M_PI);
+      return json{{"translation", {e[0], e[1], e[2]}}, {"rotation_degrees", {degrees[0], degrees[1], degrees[2]}}};
+    };
+    json per_chunk = json::array();
+    double tracked_t = 0, tracked_r = 0, seed_t = 0, seed_r = 0;
+    for (const Reconstruction::TrackingError& e : errors) {
+      per_chunk.push_back({{"chunk", e.chunk}, {"tracked", parts(e.tracked)}, {"seed", parts(e.seed)},
+                           {"true_motion", parts(e.motion)}});
+      tracked_t += e.tracked.head<3>().squaredNorm(), tracked_r += e.tracked.tail<3>().squaredNorm();
+      seed_t += e.seed.head<3>().squaredNorm(), seed_r += e.seed.tail<3>().squaredNorm();
+    }
+    const double n = std::max<double>(1, errors.size()), degrees = 180.0 / M_PI;
+    return json{{"chunks", errors.size()},
+                {"rms_translation", std::sqrt(tracked_t / n)},
+                {"rms_rotation_degrees", std::sqrt(tracked_r / n) * degrees},
+                {"seed_rms_translation", std::sqrt(seed_t / n)},
+                {"seed_rms_rotation_degrees", std::sqrt(seed_r / n) * degrees},
+                {"per_chunk", per_chunk}};
+  };
+  if (config.tracking.groundtruth_oracle && !reconstruction.oracle_tracking_errors().empty())
+    metrics["tracking_oracle"]["online"] = tracking_errors(reconstruction.oracle_tracking_errors());
+  if (config.tracking.retrack_final && !reconstruction.retracking_errors().empty())
+    metrics["tracking_oracle"]["retrack"] = tracking_errors(reconstruction.retracking_errors());
 
   ReportData report;
   report.metrics.push_back({"status", context.status});

@@ -87,6 +87,13 @@ TEST(CliRun, SameSeedSameDeviceGivesTheSameResultAndEvalReadsItAsTheRunDid) {
   }
   EXPECT_EQ(read_text(dir / "a/trajectory.txt"), read_text(dir / "b/trajectory.txt"));
   EXPECT_EQ(read_text(dir / "a/gaussians.ply"), read_text(dir / "b/gaussians.ply"));
+  // The re-tracking diagnostic runs after the final stage and puts the run's own knots back.
+  const CliResult c = run_cli("run --data " + data.string() + " --out " + (dir / "c").string() + kQuick +
+                              " --seed 3 --set tracking.retrack_final=true");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_EQ(read_text(dir / "a/trajectory.txt"), read_text(dir / "c/trajectory.txt"));
+  EXPECT_EQ(read_text(dir / "a/gaussians.ply"), read_text(dir / "c/gaussians.ply"));
+  EXPECT_TRUE(nlohmann::json::parse(read_text(dir / "c/metrics.json"))["tracking_oracle"].contains("retrack"));
 
   // `e2egs eval` on the written trajectory reads the same ATE summary, under the same keys, as
   // metrics.json (eval adds the alignment and per-pose errors around it). trajectory.txt carries 9
@@ -293,6 +300,65 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
     const double rotation_error = Eigen::AngleAxisd(true_step.linear().transpose() * step.linear()).angle() * 180 / M_PI;
     EXPECT_LT(rotation_error, 0.25) << "chunk " << k << ", degrees";
   }
+}
+
+// The tracking diagnostics on the short room: with the oracle every knot is the truth's (ATE ~0),
+// each chunk's entry holds the true motion and the constant-velocity seed's error, both recomputed
+// here from the written knots; re-tracking on the final map starts from the same truth knots, so
+// its seeds are the same.
+TEST(CliRun, TrackingOracleBuildsTheMapAtTheTruthAndScoresEachChunk) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set tracking.groundtruth_oracle=true --set tracking.retrack_final=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(has(r.output, "no ground truth")) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  // Not 0: the ATE pairs each knot with the nearest ground-truth stamp (200 Hz, within 2.5 ms at
+  // 0.9 m/s); measured 9.4e-5 m.
+  EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), 5e-4);
+  const host::Trajectory knots = host::read_tum(dir / "run/trajectory.txt");
+  const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
+  const size_t init_chunks = 3;  // the tiny preset's
+  ASSERT_GT(knots.size(), init_chunks + 2);
+  const nlohmann::json& online = m["tracking_oracle"]["online"];
+  const nlohmann::json& retrack = m["tracking_oracle"]["retrack"];
+  ASSERT_EQ(online["chunks"].get<size_t>(), knots.size() - 1 - init_chunks) << online.dump();
+  ASSERT_EQ(retrack["chunks"].get<size_t>(), knots.size() - 1 - init_chunks) << retrack.dump();
+
+  auto world_to_camera = [&](size_t k) { return knots[k].T_world_camera.inverse(Eigen::Isometry); };
+  auto entry_vector = [](const nlohmann::json& part) {
+    host::Vector6d v;
+    for (int a = 0; a < 3; ++a)
+      v[a] = part["translation"][a].get<double>(), v[3 + a] = part["rotation_degrees"][a].get<double>() * M_PI / 180;
+    return v;
+  };
+  bool tracking_moved = false;
+  for (size_t i = 0; i < online["per_chunk"].size(); ++i) {
+    const nlohmann::json& e = online["per_chunk"][i];
+    const size_t chunk = e["chunk"].get<size_t>(), k = chunk + 1;
+    SCOPED_TRACE(fmt::format("chunk {}", chunk));
+    ASSERT_EQ(chunk, init_chunks + i);
+    // The knot written is the truth's, relative to the first pose (trajectory.txt has 9 digits).
+    const Eigen::Isometry3d expected = truth.pose_at(knots[0].t).inverse(Eigen::Isometry) * truth.pose_at(knots[k].t);
+    EXPECT_LT((knots[k].T_world_camera.translation() - expected.translation()).norm(), 1e-6);
+    EXPECT_LT((knots[k].T_world_camera.linear() - expected.linear()).norm(), 1e-6);
+    const host::Vector6d motion = host::se3_log(world_to_camera(k) * world_to_camera(k - 1).inverse(Eigen::Isometry));
+    const double ratio = (knots[k].t - knots[k - 1].t) / (knots[k - 1].t - knots[k - 2].t);
+    const Eigen::Isometry3d seed =
+        host::se3_exp(ratio * host::se3_log(world_to_camera(k - 1) * world_to_camera(k - 2).inverse(Eigen::Isometry))) *
+        world_to_camera(k - 1);
+    const host::Vector6d seed_error = host::se3_log(seed * world_to_camera(k).inverse(Eigen::Isometry));
+    EXPECT_LT((entry_vector(e["true_motion"]) - motion).norm(), 1e-5);
+    EXPECT_LT((entry_vector(e["seed"]) - seed_error).norm(), 1e-5);
+    EXPECT_LT((entry_vector(retrack["per_chunk"][i]["seed"]) - entry_vector(e["seed"])).norm(), 1e-12);
+    // On this smooth path the constant velocity of two true knots is within a few millimetres.
+    EXPECT_LT(seed_error.head<3>().norm(), 0.01);
+    const host::Vector6d tracked = entry_vector(e["tracked"]);
+    ASSERT_TRUE(tracked.allFinite());
+    EXPECT_LT(tracked.head<3>().norm(), 0.05);
+    tracking_moved = tracking_moved || (tracked - seed_error).norm() > 1e-6;
+  }
+  EXPECT_TRUE(tracking_moved);
 }
 
 // init.event_depth with the oracle's knots (known before the initialisation): nothing optimised,
