@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <string_view>
 
 namespace e2egs::host::pipeline {
 
@@ -329,7 +330,7 @@ Reconstruction::TrackingError Reconstruction::State::tracking_error(size_t chunk
 void Reconstruction::State::track(size_t chunk, const char* stage) {
   const auto [first, last] = events.index_range(boundaries[chunk], boundaries[chunk + 1]);
   if (last - first < 2) {
-    if (warn)
+    if (warn && std::string_view(stage) == "tracking")  // said once, not again by the re-tracking
       warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
                        boundaries[chunk], boundaries[chunk + 1]));
     return;
