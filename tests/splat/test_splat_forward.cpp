@@ -151,7 +151,9 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
   EXPECT_GT(visible, 0u);
   // The 1500-Gaussian scene has Gaussians whose square is on screen and whose ellipse reaches no
   // tile (11 at the time of writing): the case the visibility check above is about.
-  if (scene.size() >= 1000) EXPECT_GT(visible_without_tiles, 0u);
+  if (scene.size() >= 1000) {
+    EXPECT_GT(visible_without_tiles, 0u);
+  }
   // The hard scene's elongated footprints leave tiles of their squares unreached.
   EXPECT_LT(tiles_listed, tiles_in_squares);
 }
