@@ -11,6 +11,11 @@ endif()
 
 option(E2EGS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(E2EGS_WERROR "Treat the project's own warnings as errors" OFF)
+# GoogleTest, Eigen, fmt and nlohmann-json are parsed once per target instead of once per file:
+# a clean build on 2 cores 573 -> ~500 s (host 279 -> 205 s and tests 552 -> 475 s of compile).
+# Not for tools/: its files spend their time generating CLI11's inline code, which a precompiled
+# header does not save (288 -> 310 s). OFF checks that every file still includes what it uses.
+option(E2EGS_PRECOMPILED_HEADERS "Precompile the heavy third-party headers once per target" ON)
 
 find_package(Vulkan REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -50,6 +55,13 @@ if(E2EGS_WERROR)
 endif()
 
 include(cmake/Shaders.cmake)
+
+# e2egs_precompile(target header...): the third-party and standard headers a target's files share.
+function(e2egs_precompile target)
+  if(E2EGS_PRECOMPILED_HEADERS)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
 
 add_subdirectory(shaders)
 add_subdirectory(engine)

@@ -10,3 +10,5 @@ target_link_libraries(e2egs_host
 # HDF5_PLUGIN_PATH (host/events/h5_support.cpp).
 target_compile_definitions(e2egs_host PRIVATE
   E2EGS_HDF5_PLUGIN_DIR="/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/hdf5/serial/plugins")
+e2egs_precompile(e2egs_host <Eigen/Core> <Eigen/Geometry> <fmt/format.h> <algorithm> <cmath> <cstdint>
+                  <filesystem> <span> <stdexcept> <string> <vector>)

@@ -11,15 +11,28 @@ target_compile_definitions(e2egs_tests PRIVATE E2EGS_BINARY="$<TARGET_FILE:e2egs
 target_link_libraries(e2egs_tests PRIVATE e2egs_host OpenImageIO::OpenImageIO HDF5::HDF5 nlohmann_json::nlohmann_json
                                           GTest::gtest GTest::gtest_main e2egs_warnings)
 add_dependencies(e2egs_tests e2egs)
+e2egs_precompile(e2egs_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <fmt/format.h>
+                 <algorithm> <cmath> <limits> <random> <stdexcept> <string> <vector>)
 
 # Each test runs in its own process under the validation layer; compiled shaders are cached in
 # the build tree so that reruns skip LLVM compilation on lavapipe.
 set(test_environment
   "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache"
   "E2EGS_TEST_VALIDATION=1")
-gtest_discover_tests(e2egs_tests
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 600)
+# CTest starts the costliest tests first (COST); without a previous run's timings a clean clone
+# would start them in listing order, and the 5-minute regression run could come last on one core
+# while the other sits idle. Three tiers: the regression run, the other end-to-end runs, the rest.
+set(end_to_end_tests "CliRun.*:CliDepth.*:GpuTest.Training*")
+foreach(tier IN ITEMS "3;CliRun.TinyRoomRegression"
+                      "2;${end_to_end_tests}-CliRun.TinyRoomRegression"
+                      "1;*-${end_to_end_tests}")
+  list(GET tier 0 cost)
+  list(GET tier 1 filter)
+  gtest_discover_tests(e2egs_tests
+    TEST_FILTER "${filter}"
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 600 COST ${cost})
+endforeach()
 
 # The CPU oracle timed on the workload of `e2egs bench splat` (the GPU/CPU ratio of the benchmark).
 add_executable(e2egs_reference_bench bench/reference_bench.cpp reference/splat_reference.cpp reference/loss_reference.cpp)

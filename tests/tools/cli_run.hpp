@@ -29,7 +29,15 @@ inline CliResult run_shell(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
-inline CliResult run_cli(const std::string& args) { return run_shell(std::string(E2EGS_BINARY) + " " + args); }
+// Appended rather than `std::string(E2EGS_BINARY) + " " + args`: GCC 12 at -O3 reports a false
+// -Warray-bounds inside libstdc++ on that chain once the string headers come from a precompiled
+// header, a known GCC 12 false positive.
+inline CliResult run_cli(const std::string& args) {
+  std::string command = E2EGS_BINARY;
+  command += ' ';
+  command += args;
+  return run_shell(command);
+}
 
 inline bool has(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
