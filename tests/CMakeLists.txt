@@ -16,9 +16,11 @@ e2egs_precompile(e2egs_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nloh
 
 # Each test runs in its own process under the validation layer; compiled shaders are cached in
 # the build tree so that reruns skip LLVM compilation on lavapipe.
-set(test_environment
-  "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache"
-  "E2EGS_TEST_VALIDATION=1")
+# A single variable: gtest_discover_tests flattens PROPERTIES, so a second list entry would pair
+# with the next property's name (TIMEOUT and COST were lost that way). The validation layer needs
+# none: tests/gpu_test.cpp turns it on unless E2EGS_TEST_VALIDATION=0. TIMEOUT is CTest's default
+# 1500 s, what was in force: the regression run takes up to ~400 s on a slow day's 2 shared cores.
+set(test_environment "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache")
 # CTest starts the costliest tests first (COST); without a previous run's timings a clean clone
 # would start them in listing order, and the 5-minute regression run could come last on one core
 # while the other sits idle. Three tiers: the regression run, the other end-to-end runs, the rest.
@@ -31,7 +33,7 @@ foreach(tier IN ITEMS "3;CliRun.TinyRoomRegression"
   gtest_discover_tests(e2egs_tests
     TEST_FILTER "${filter}"
     DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 600 COST ${cost})
+    PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 1500 COST ${cost})
 endforeach()
 
 # The CPU oracle timed on the workload of `e2egs bench splat` (the GPU/CPU ratio of the benchmark).
