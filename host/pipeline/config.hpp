@@ -41,6 +41,7 @@ struct WindowConfig {
   double dt_min = 0.005, dt_max = 0.02;           // seconds, mode "time"
   uint32_t events_min = 80000, events_max = 400000;  // mode "count"
   uint32_t per_iteration = 5;
+  uint32_t mapping_events_max = 0;  // mode "count", stages that fit the Gaussians; 0: events_max
   bool operator==(const WindowConfig&) const = default;
 };
 

@@ -61,6 +61,9 @@ void visit_config(C& c, V& v) {
   v.integer("events_max", c.window.events_max, {1, 1'000'000'000},
             "most events in a window (mode \"count\"), >= events_min");
   v.integer("per_iteration", c.window.per_iteration, {1, 64}, "windows drawn per iteration, losses averaged");
+  v.integer("mapping_events_max", c.window.mapping_events_max, {0, 1'000'000'000},
+            "most events in a window (mode \"count\") of the stages that fit the Gaussians (initialisation, "
+            "bundle adjustment, final): a longer window sees more parallax; 0: events_max; else >= events_min");
 
   v.section("init", "initialisation of the first poses and Gaussians (paper Sec. 3.3)");
   v.choice("mode", c.init.mode, kInitModes,

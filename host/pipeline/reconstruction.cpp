@@ -70,6 +70,8 @@ struct Reconstruction::State {
     sampling.dt_max = config.window.dt_max;
     sampling.events_min = config.window.events_min;
     sampling.events_max = config.window.events_max;
+    mapping_sampling = sampling;
+    if (config.window.mapping_events_max > 0) mapping_sampling.events_max = config.window.mapping_events_max;
     zero_edges = engine::device_buffer<float>(context, camera.pixels(), "zero edge map");
     engine::upload(context, zero_edges, std::vector<float>(camera.pixels(), 0.0f));
   }
@@ -80,6 +82,7 @@ struct Reconstruction::State {
   uint32_t planned_iterations() const;
   void initialise(const std::function<void(const std::string&)>& warn);
   Eigen::Isometry3d extrapolated_knot(size_t k) const;
+  // Knot k at extrapolated_knot(k), kept as constant_velocity_seed (tracking's prior mean).
   void seed_at_constant_velocity(size_t k);
   // Space-sweeps the events of [t0, t1) at the current knots into view `reference` (EMVS,
   // init.event_depth_planes planes over [init.depth_min, init.depth_max]) and slides the Gaussians
@@ -119,10 +122,10 @@ struct Reconstruction::State {
   ChunkEdgeMaps edges;
   PoseAdam pose_adam;
   std::mt19937_64 rng;
-  WindowSampling sampling;
+  WindowSampling sampling, mapping_sampling;  // tracking's windows, and those of stages fitting the Gaussians
   engine::Buffer zero_edges;
   KnotTrajectory trajectory;
-  Eigen::Isometry3d constant_velocity_seed = Eigen::Isometry3d::Identity();  // of the newest knot
+  Eigen::Isometry3d constant_velocity_seed = Eigen::Isometry3d::Identity();  // the last seeded knot's
   double scene_scale = 1.0;
 
   // Last good state.
@@ -264,7 +267,8 @@ Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
 }
 
 void Reconstruction::State::seed_at_constant_velocity(size_t k) {
-  trajectory.set_knot(k, extrapolated_knot(k));
+  constant_velocity_seed = extrapolated_knot(k);
+  trajectory.set_knot(k, constant_velocity_seed);
   pose_adam.reset(k);
 }
 
@@ -309,10 +313,7 @@ void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
   const size_t k = chunk + 1;  // the knot at the chunk's end, after knots 0..chunk
   trajectory.add_knot(boundaries[k], trajectory.knot(k - 1));
-  const Eigen::Isometry3d next = extrapolated_knot(k);
-  trajectory.set_knot(k, next);
-  constant_velocity_seed = next;
-  pose_adam.reset(k);
+  seed_at_constant_velocity(k);
 }
 
 Eigen::Isometry3d Reconstruction::State::groundtruth_knot(size_t k) const {
@@ -352,7 +353,6 @@ void Reconstruction::State::retrack_on_final_map(size_t init_chunks) {
     current_chunk = chunk;
     const size_t k = chunk + 1;
     seed_at_constant_velocity(k);
-    constant_velocity_seed = trajectory.knot(k);
     track(chunk, "retrack");
     retrack_errors.push_back(tracking_error(chunk));
     trajectory.set_knot(k, groundtruth_knot(k));
@@ -484,15 +484,18 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   std::vector<SampledWindow> sampled;
   std::vector<engine::BufferRange> edge_ranges;
   double loss = 0.0;
+  uint64_t windows_drawn = 0, longest_window = 0;
   for (uint32_t it = 0; it < spec.iterations; ++it) {
     if (interrupted && interrupted()) throw Interrupted();
     sampled.clear();
     edge_ranges.clear();
     for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
-      const auto w = sample_window(events, span_t0, span_t1, sampling, rng);
+      const auto w = sample_window(events, span_t0, span_t1, spec.gaussians ? mapping_sampling : sampling, rng);
       if (!w) break;
       sampled.push_back(*w);
       events_used += w->events.end - w->events.begin;
+      windows_drawn += 1;
+      longest_window = std::max<uint64_t>(longest_window, w->events.end - w->events.begin);
       if (settings.loss.beta > 0) {
         const double mid = 0.5 * (w->t0 + w->t1);
         const size_t chunk = std::min<size_t>(
@@ -567,6 +570,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   it->runs += 1;
   it->iterations += spec.iterations;
   it->seconds += std::chrono::duration<double>(Clock::now() - stage_start).count();
+  it->windows += windows_drawn;
+  it->longest_window_events = std::max(it->longest_window_events, longest_window);
   snapshot();
 }
 

@@ -36,6 +36,7 @@ struct StageStatistics {
   std::string name;  // "init", "tracking", "mapping", "global", "final"
   uint32_t runs = 0, iterations = 0;
   double seconds = 0.0;
+  uint64_t windows = 0, longest_window_events = 0;  // event windows drawn, and the most events one held
 };
 
 // One point of a loss curve.

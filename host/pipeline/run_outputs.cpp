@@ -54,7 +54,12 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
   metrics["seed"] = config.run.seed;
   json stages = json::array();
   for (const StageStatistics& s : reconstruction.stages())
-    stages.push_back({{"stage", s.name}, {"runs", s.runs}, {"iterations", s.iterations}, {"seconds", s.seconds}});
+    stages.push_back({{"stage", s.name},
+                      {"runs", s.runs},
+                      {"iterations", s.iterations},
+                      {"seconds", s.seconds},
+                      {"windows", s.windows},
+                      {"longest_window_events", s.longest_window_events}});
   metrics["stages"] = stages;
   if (const auto& motion = reconstruction.initial_motion()) {
     const double chunk = reconstruction.boundaries()[1] - reconstruction.boundaries()[0];

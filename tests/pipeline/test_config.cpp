@@ -104,6 +104,9 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { parse_config("[run]\nseed = -1\n", "c.toml"); }, {"'run.seed' must be >= 0, got -1"});
   expect_error([] { parse_config("[window]\ndt_min = 0.03\ndt_max = 0.02\n", "c.toml"); },
                {"c.toml:3:", "'window.dt_max' (0.02) must be >= window.dt_min (0.03)"});
+  expect_error([] { parse_config("[window]\nevents_min = 5000\nmapping_events_max = 4000\n", "c.toml"); },
+               {"c.toml:3:", "'window.mapping_events_max' (4000) must be 0 or >= window.events_min (5000)"});
+  EXPECT_EQ(parse_config("[window]\nevents_min = 5000\nmapping_events_max = 0\n", "c.toml").window.mapping_events_max, 0u);
   expect_error([] { parse_config("[init]\ngaussians = 2000000\n", "c.toml"); },
                {"'densify.max_gaussians' (1000000) must be >= init.gaussians (2000000)"});
   expect_error([] { parse_config("[loss\n", "c.toml"); }, {"c.toml:1:"});

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace e2egs::testing {
@@ -416,18 +417,29 @@ TEST(CliRun, TinyRoomRegression) {
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
-  // chunks, poses free in bundle adjustment under the smoothness prior): ATE SE(3) 0.0165 m,
-  // Sim(3) 0.0010 m, PSNR 20.57 dB (before the smoothness prior, lr.pose = 0: 0.0112, 0.0069,
-  // 20.51). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
-  constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 19.5;
+  // chunks, poses free in bundle adjustment under the smoothness prior, windows of up to 240k
+  // events in the stages that fit the Gaussians): ATE SE(3) 0.0136 m, Sim(3) 0.0009 m, PSNR
+  // 21.29 dB (seed 2: 0.0129, 0.0009, 21.55; with tracking's 20k windows everywhere, seed 1:
+  // 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
+  constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 83 / 277 pixels kept, 16 / 52 Gaussians moved.
+  // Gaussians: measured 124 / 314 pixels kept, 23 / 38 Gaussians moved.
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
   for (const auto& w : m["window_depth"]) {
     EXPECT_GT(w["pixels_kept"].get<int>(), 30) << w.dump();
     EXPECT_GT(w["gaussians_moved"].get<int>(), 5) << w.dump();
   }
+  // Tracking draws the preset's windows of at most 20k events; the stages that fit the Gaussians
+  // draw up to window.mapping_events_max = 240k (bounded by their span, 80k events and more here).
+  std::map<std::string, uint64_t> longest;
+  for (const auto& s : m["stages"]) {
+    EXPECT_GT(s["windows"].get<uint64_t>(), 0u) << s.dump();
+    longest[s["stage"].get<std::string>()] = s["longest_window_events"].get<uint64_t>();
+  }
+  for (const char* stage : {"init", "tracking", "mapping", "final"}) ASSERT_TRUE(longest.contains(stage)) << stage;
+  EXPECT_LE(longest["tracking"], 20000u);
+  for (const char* stage : {"init", "mapping", "final"}) EXPECT_GT(longest[stage], 20000u) << stage;
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
