@@ -23,8 +23,8 @@ mode = "count"
 events_min = 4000
 events_max = 20000
 per_iteration = 2
-# The stages that fit the Gaussians draw windows of up to 240k events (0.4 s; a bundle
-# adjustment's 6 chunks hold ~180k, so there a window may span them all):
+# The stages that fit the Gaussians draw windows of up to 240k events (~0.4 s; a bundle
+# adjustment's 6 chunks hold ~170k-240k on the tiny room, so a window may span most or all of them):
 # an edge at the wrong depth lands several pixels off between a long window's ends, which no
 # contrast makes up for; 1.5 s, seeds 1 / 2: 20.1 / 20.0 dB against 19.0 / 19.1, ATE SE(3)
 # 2.31% / 2.42% against 2.44% / 2.55% (README).

@@ -484,13 +484,14 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   std::vector<SampledWindow> sampled;
   std::vector<engine::BufferRange> edge_ranges;
   double loss = 0.0;
+  const WindowSampling& window_sampling = spec.gaussians ? mapping_sampling : sampling;
   uint64_t windows_drawn = 0, longest_window = 0;
   for (uint32_t it = 0; it < spec.iterations; ++it) {
     if (interrupted && interrupted()) throw Interrupted();
     sampled.clear();
     edge_ranges.clear();
     for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
-      const auto w = sample_window(events, span_t0, span_t1, spec.gaussians ? mapping_sampling : sampling, rng);
+      const auto w = sample_window(events, span_t0, span_t1, window_sampling, rng);
       if (!w) break;
       sampled.push_back(*w);
       events_used += w->events.end - w->events.begin;
