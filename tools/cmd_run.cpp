@@ -259,6 +259,15 @@ int run(const RunOptions& o) {
     note(fmt::format("mapping.event_depth_chunks: sweep of [{:.3f}, {:.3f}) s before chunk {}'s bundle adjustment "
                      "kept {} pixels, moved {} Gaussians",
                      w.t0, w.t1, w.last_chunk, w.pixels_kept, w.moved));
+  if (const auto& insertions = reconstruction.insertions(); !insertions.empty()) {
+    uint64_t added = 0, full = 0;
+    for (const auto& i : insertions) added += i.added, full += i.room == 0;
+    note(fmt::format("mapping.new_gaussians: {} added over {} insertions{}", added, insertions.size(),
+                     full == 0 ? std::string()
+                               : fmt::format("; {} found the model full (densify.max_gaussians reached; "
+                                             "mapping.max_gaussians keeps room for them)",
+                                             full)));
+  }
   run_context.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   host::pipeline::write_state(o.out, reconstruction, config);
   if (status == 0) {

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -39,7 +40,8 @@ shared::DensifyPush make_push(const GaussianModel& model, const DensifySettings&
   const double extent = s.scene_extent, o = s.min_opacity;
   shared::DensifyPush p{};
   p.count = model.count();
-  p.capacity = model.capacity();
+  // The growth budget is capacity - survivors: never below the count, so that it cannot underflow.
+  p.capacity = s.max_count == 0 ? model.capacity() : std::max(model.count(), std::min(model.capacity(), s.max_count));
   p.gradient_threshold = s.gradient_threshold;
   p.prune_opacity_logit = o > 0.0 ? static_cast<float>(std::log(o / (1.0 - o))) : -std::numeric_limits<float>::infinity();
   p.clone_log_scale = log_limit(s.percent_dense, extent);

@@ -59,6 +59,9 @@ struct DensifySettings {
   // Prune when the largest screen radius seen exceeds this many pixels; 0: never (3DGS: 20,
   // once the first opacity reset has passed).
   uint32_t max_screen_radius = 0;
+  // No growth beyond this many Gaussians (pruning still runs when the model holds more); 0: the
+  // model's capacity.
+  uint32_t max_count = 0;
 };
 
 struct DensifyResult {

@@ -250,6 +250,10 @@ void check_consistency(const Config& c, const toml::table& root, const Locator& 
   if (c.densify.max_gaussians < c.init.gaussians)
     fail("densify", "max_gaussians",
          fmt::format("({}) must be >= init.gaussians ({})", c.densify.max_gaussians, c.init.gaussians));
+  if (c.mapping.max_gaussians != 0 && c.mapping.max_gaussians < c.densify.max_gaussians)
+    fail("mapping", "max_gaussians",
+         fmt::format("({}) must be 0 or >= densify.max_gaussians ({})", c.mapping.max_gaussians,
+                     c.densify.max_gaussians));
 }
 
 // Writes "section.key = value" into `root`; the key must name a section and a key.

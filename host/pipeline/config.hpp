@@ -152,6 +152,13 @@ struct MappingConfig {
   // Weight of the smoothness prior on the knots the initialisation and bundle adjustment move
   // (host/pipeline/motion_priors.hpp), with tracking's prior sigmas; 0: off (IncEventGS).
   double smoothing_weight = 0.0;
+  // New Gaussians at the median rendered depth of the covered pixels within this many pixels of
+  // theirs (0: of the whole view). Structure entering at the image border is rarely at the depth
+  // of the view's middle, and a wrong depth there becomes a wrong translation scale later.
+  uint32_t new_depth_radius = 0;
+  // Room for the new Gaussians beyond what densification may grow to (densify.max_gaussians);
+  // 0: none beyond it.
+  uint32_t max_gaussians = 0;
   bool operator==(const MappingConfig&) const = default;
 };
 
@@ -162,6 +169,9 @@ struct LearningRates {
   double opacity = 5e-2;
   double f_dc = 2.5e-3;
   double pose = 1e-4;  // knots refined by bundle adjustment
+  // > 0: the knots' translation steps (tracking's too) are the rotation's times this times the
+  // scene scale; 0: the same number in scene units (IncEventGS).
+  double pose_translation_depth = 0.0;
   bool operator==(const LearningRates&) const = default;
 };
 

@@ -181,6 +181,13 @@ void visit_config(C& c, V& v) {
   v.real("smoothing_weight", c.mapping.smoothing_weight, {0, 1e12},
          "weight of a prior pulling each knot the initialisation or a bundle adjustment moves (lr.pose > 0) towards the "
          "geodesic between its neighbours, with tracking.prior_sigma_translation / prior_sigma_rotation; 0: off (IncEventGS)");
+  v.integer("new_depth_radius", c.mapping.new_depth_radius, {0, 4096},
+            "a new Gaussian starts at the median rendered depth of the covered pixels (alpha > 0.5) within this many "
+            "pixels (a box) of its own, widened to the nearest covered ones when there are none; 0: the whole view's "
+            "median");
+  v.integer("max_gaussians", c.mapping.max_gaussians, {0, kCount},
+            "the bundle adjustments' new Gaussians may fill the model up to this many, densification only up to "
+            "densify.max_gaussians; 0: densify.max_gaussians for both; else >= densify.max_gaussians");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");
@@ -191,6 +198,10 @@ void visit_config(C& c, V& v) {
   v.real("pose", c.lr.pose, {0, 10},
          "pose knots in the initialisation and bundle adjustment (0: they keep the poses the motion sweep and "
          "tracking give)");
+  v.real("pose_translation_depth", c.lr.pose_translation_depth, {0, 1e6},
+         "> 0: every stage's knot translation steps (tracking's included) are the rotation steps' times this times the "
+         "scene scale (the Gaussians' median depth), so that at 1 both move a point at that depth about as far in the "
+         "image; 0: the same number in scene units (IncEventGS)");
 
   v.section("densify", "densification and pruning (3DGS rules)");
   v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "

@@ -52,6 +52,10 @@ tile = 16
 
 [loss]
 border = 8
+# Half the loss from SSIM, which compares the event maps' structure whatever their amplitude. With
+# knots free to translate (lr.pose_translation_depth) the L2 term alone fits an imperfect map best
+# with shorter translations (scale 1.08-1.11 on the 1.5 s room); with it 0.98-1.04 (README).
+lambda = 0.5
 
 [tracking]
 iterations = 25
@@ -84,6 +88,11 @@ pose = 1e-4
 # 20x IncEventGS's 1.6e-4: the prior's depths are off by up to a metre, 0.6 mm a step moves them
 # too little in the ~800 steps of a run (README).
 means = 0.0032
+# Translation steps as large in the image as rotation steps at the scene's median depth (~3.5 m):
+# with one rate for both, Adam moves a point 3.5x as far by turning as by stepping, and a flow error
+# is taken up by a turn (1.5 s, seeds 1 / 2, with loss.lambda = 0.5: Sim(3) 2.05% / 2.18% against
+# 2.28% / 2.31%; the 346x260 office 5.9% against 9.2%; README).
+pose_translation_depth = 1.0
 
 [densify]
 every = 50

@@ -41,7 +41,7 @@ struct StageSpec {
 };
 
 uint32_t capacity_for(const Config& c) {
-  return std::max<uint32_t>(c.densify.max_gaussians, c.init.gaussians + c.mapping.new_gaussians);
+  return std::max({c.densify.max_gaussians, c.mapping.max_gaussians, c.init.gaussians + c.mapping.new_gaussians});
 }
 
 }  // namespace
@@ -139,6 +139,7 @@ struct Reconstruction::State {
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
   std::vector<WindowDepth> window_depths;
+  std::vector<Insertion> insertions;
   std::vector<TrackingError> oracle_errors, retrack_errors;
   uint64_t events_used = 0;
   Clock::time_point started = Clock::now();
@@ -254,6 +255,7 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
   }
   trainer.model().upload(gaussians);
   scene_scale = median_depth(gaussians, Eigen::Isometry3d::Identity());
+  if (config.lr.pose_translation_depth > 0) pose_adam.set_translation_scale(config.lr.pose_translation_depth * scene_scale);
   iterations_planned = planned_iterations();
   snapshot();
 }
@@ -360,9 +362,11 @@ void Reconstruction::State::retrack_on_final_map(size_t init_chunks) {
 }
 
 void Reconstruction::State::insert_gaussians(size_t chunk) {
+  if (config.mapping.new_gaussians == 0) return;
   GaussianModel& model = trainer.model();
   const uint32_t room = model.capacity() - model.count();
   const uint32_t wanted = std::min(config.mapping.new_gaussians, room);
+  Insertion& record = insertions.emplace_back(Insertion{chunk, room, 0, 0});
   if (wanted == 0) return;
   const double t = 0.5 * (boundaries[chunk] + boundaries[chunk + 1]);
   const Eigen::Isometry3d T_cw = trajectory.pose_at(t);
@@ -372,22 +376,20 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
   const ScalarMap* edge_map = nullptr;
   if (config.init.mode == InitMode::Edge || edge_weighted()) edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]).map;
   std::vector<std::pair<double, uint32_t>> candidates;  // (priority, pixel)
-  std::vector<double> depths;
+  DepthImage covered{camera.width, camera.height, std::vector<float>(view.alpha.size(), 0.0f)};  // 0: not covered
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (uint32_t i = 0; i < view.alpha.size(); ++i) {
-    if (view.alpha[i] > 0.5f) depths.push_back(view.depth[i] / view.alpha[i]);
+    if (view.alpha[i] > 0.5f) covered.depth[i] = view.depth[i] / view.alpha[i];
     if (!(view.alpha[i] < config.mapping.new_alpha_threshold)) continue;
     const double edge = edge_map ? edge_map->values[i] : 0.0;
     candidates.push_back({(edge > config.edge_init.edge_threshold ? 1.0 : 0.0) + u(rng), i});
   }
+  record.candidates = static_cast<uint32_t>(candidates.size());
   if (candidates.empty()) return;
   const uint32_t n = std::min<uint32_t>(wanted, static_cast<uint32_t>(candidates.size()));
+  record.added = n;
   std::partial_sort(candidates.begin(), candidates.begin() + n, candidates.end(), std::greater<>());
-  double depth = scene_scale;
-  if (!depths.empty()) {
-    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-    depth = depths[depths.size() / 2];
-  }
+  const double view_depth = median_depth_near(covered, 0, 0, 0);
 
   std::vector<shared::GaussianParams> params;
   params.reserve(n);
@@ -397,7 +399,11 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
   for (uint32_t k = 0; k < n; ++k) {
     const uint32_t pixel = candidates[k].second;
     const double px = pixel % camera.width + u(rng) - 0.5, py = pixel / camera.width + u(rng) - 0.5;
-    const double d = depth * std::exp(jitter(rng));
+    const double near = config.mapping.new_depth_radius == 0
+                            ? view_depth
+                            : median_depth_near(covered, pixel % camera.width, pixel / camera.width,
+                                                config.mapping.new_depth_radius);
+    const double d = (near > 0.0 ? near : scene_scale) * std::exp(jitter(rng));
     const Eigen::Vector3d X = T_wc * Eigen::Vector3d(d * (px - camera.cx) / camera.fx, d * (py - camera.cy) / camera.fy, d);
     shared::GaussianParams g{};
     g.mean_x = float(X.x()), g.mean_y = float(X.y()), g.mean_z = float(X.z());
@@ -436,7 +442,9 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       spec.shared_velocity && spec.first_knot >= 1 && spec.first_knot <= spec.last_knot && !tracking_oracle();
   const size_t anchor = spec.first_knot - 1;
   Eigen::Isometry3d velocity = Eigen::Isometry3d::Identity();
-  PoseAdam velocity_adam(PoseAdamSettings{spec.pose_learning_rate});
+  PoseAdamSettings velocity_settings = pose_adam.settings();
+  velocity_settings.learning_rate = spec.pose_learning_rate;
+  PoseAdam velocity_adam(velocity_settings);
   auto span_of = [&](size_t k) {
     return (trajectory.time(k) - trajectory.time(anchor)) / (trajectory.time(anchor + 1) - trajectory.time(anchor));
   };
@@ -480,6 +488,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   densify.percent_dense = float(config.densify.percent_dense);
   densify.min_opacity = float(config.densify.min_opacity);
   densify.max_world_scale_fraction = float(config.densify.prune_scale);
+  densify.max_count = config.densify.max_gaussians;
 
   std::vector<SampledWindow> sampled;
   std::vector<engine::BufferRange> edge_ranges;
@@ -660,6 +669,7 @@ const std::optional<SweepMotionResult>& Reconstruction::initial_motion() const {
 const std::vector<Reconstruction::WindowDepth>& Reconstruction::window_depths() const {
   return state_->window_depths;
 }
+const std::vector<Reconstruction::Insertion>& Reconstruction::insertions() const { return state_->insertions; }
 const std::vector<Reconstruction::TrackingError>& Reconstruction::oracle_tracking_errors() const {
   return state_->oracle_errors;
 }

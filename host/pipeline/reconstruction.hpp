@@ -106,6 +106,14 @@ class Reconstruction {
     size_t moved = 0;           // Gaussians slid to it
   };
   const std::vector<WindowDepth>& window_depths() const;
+  // One entry per insertion of mapping.new_gaussians (before each local bundle adjustment).
+  struct Insertion {
+    size_t chunk = 0;
+    uint32_t room = 0;        // free slots of the model (mapping.max_gaussians or densify.max_gaussians)
+    uint32_t candidates = 0;  // pixels whose rendered alpha is below mapping.new_alpha_threshold
+    uint32_t added = 0;
+  };
+  const std::vector<Insertion>& insertions() const;
   // The diagnostics tracking.groundtruth_oracle and tracking.retrack_final: per tracked chunk, the
   // errors of the tracked knot and of its constant-velocity seed against the ground truth's knot,
   // Log(T T_true^-1) in the camera frame ([rho; theta], scene units and radians), and the true

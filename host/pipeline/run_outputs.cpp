@@ -76,6 +76,12 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
                         {"gaussians_moved", w.moved}});
     metrics["window_depth"] = sweeps;
   }
+  if (!reconstruction.insertions().empty()) {
+    json insertions = json::array();
+    for (const Reconstruction::Insertion& i : reconstruction.insertions())
+      insertions.push_back({{"chunk", i.chunk}, {"room", i.room}, {"candidates", i.candidates}, {"added", i.added}});
+    metrics["insertions"] = insertions;
+  }
   auto tracking_errors = [](const std::vector<Reconstruction::TrackingError>& errors) {
     // Per chunk [x, y, z] in scene units and [x, y, z] in degrees (camera frame), and their RMS norms.
     auto parts = [](const Vector6d& e) {

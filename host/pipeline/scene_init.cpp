@@ -80,4 +80,24 @@ double median_depth(const std::vector<shared::GaussianParams>& gaussians, const 
   return depths[depths.size() / 2];
 }
 
+double median_depth_near(const DepthImage& depth, uint32_t x, uint32_t y, uint32_t radius) {
+  if (depth.width == 0 || depth.height == 0 || depth.depth.size() != size_t{depth.width} * depth.height) return 0.0;
+  x = std::min(x, depth.width - 1), y = std::min(y, depth.height - 1);
+  auto known = [](float d) { return d > 0.0f && std::isfinite(d); };
+  std::vector<float> found;
+  const uint32_t whole = std::max(depth.width, depth.height);
+  for (uint32_t r = radius == 0 ? whole : radius;; r = std::min(whole, 2 * r)) {
+    found.clear();
+    const uint32_t x0 = x > r ? x - r : 0, y0 = y > r ? y - r : 0;
+    const uint32_t x1 = std::min(depth.width - 1, x + r), y1 = std::min(depth.height - 1, y + r);
+    for (uint32_t j = y0; j <= y1; ++j)
+      for (uint32_t i = x0; i <= x1; ++i)
+        if (const float d = depth.depth[size_t{j} * depth.width + i]; known(d)) found.push_back(d);
+    if (!found.empty() || r >= whole) break;
+  }
+  if (found.empty()) return 0.0;
+  std::nth_element(found.begin(), found.begin() + found.size() / 2, found.end());
+  return found[found.size() / 2];
+}
+
 }  // namespace e2egs::host::pipeline

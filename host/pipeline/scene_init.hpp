@@ -35,6 +35,11 @@ struct DepthImage {
 size_t place_at_depth(std::vector<shared::GaussianParams>& gaussians, const PinholeCamera& camera,
                       const DepthImage& depth, const Eigen::Isometry3d& T_cw = Eigen::Isometry3d::Identity());
 
+// The median of the known depths (> 0 and finite) within `radius` pixels (a box) of pixel (x, y),
+// the box doubled until it holds one or covers the image; the whole image's median for radius 0;
+// 0 when the image has no known depth. For new Gaussians (mapping.new_depth_radius).
+double median_depth_near(const DepthImage& depth, uint32_t x, uint32_t y, uint32_t radius);
+
 // Scene scale for the learning rates and densification limits: the median camera depth of the
 // Gaussians seen from T_cw (those in front of it), 1 when none is.
 double median_depth(const std::vector<shared::GaussianParams>& gaussians, const Eigen::Isometry3d& T_cw);

@@ -13,7 +13,8 @@ bool PoseAdam::step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T, do
   s.v = settings_.beta2 * s.v + (1.0 - settings_.beta2) * gradient.cwiseProduct(gradient);
   const Vector6d m_hat = s.m / (1.0 - std::pow(settings_.beta1, s.steps));
   const Vector6d v_hat = s.v / (1.0 - std::pow(settings_.beta2, s.steps));
-  const Vector6d delta = -learning_rate * m_hat.array() / (v_hat.array().sqrt() + settings_.epsilon);
+  Vector6d delta = -learning_rate * m_hat.array() / (v_hat.array().sqrt() + settings_.epsilon);
+  delta.head<3>() *= settings_.translation_scale;
   T = perturb(delta, T);
   return true;
 }

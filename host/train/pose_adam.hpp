@@ -2,7 +2,9 @@
 // Adam for camera poses on SE(3), on the host in double precision (a few knots, 6 numbers each):
 // the moments live in the tangent space of the left perturbation, and a step applies
 // T <- Exp(-lr m_hat / (sqrt(v_hat) + eps)) T. Rotation (rad) and translation (scene units) share
-// the learning rate, as in IncEventGS.
+// the learning rate, as in IncEventGS, unless translation_scale says otherwise: Adam's steps are
+// about lr per component whatever the gradient's size, so with a shared rate a rotation step moves
+// a point at depth d about d times as far in the image as a translation step does.
 
 #include "host/geometry/se3.hpp"
 
@@ -16,6 +18,7 @@ struct PoseAdamSettings {
   double learning_rate = 1e-4;
   double beta1 = 0.9, beta2 = 0.999;
   double epsilon = 1e-8;
+  double translation_scale = 1.0;  // the translation components' steps are this times lr (scene units)
 };
 
 class PoseAdam {
@@ -31,6 +34,7 @@ class PoseAdam {
   // Forgets the moments of pose k (a re-seeded knot starts fresh).
   void reset(size_t k);
   const PoseAdamSettings& settings() const noexcept { return settings_; }
+  void set_translation_scale(double scale) { settings_.translation_scale = scale; }
 
  private:
   struct State {

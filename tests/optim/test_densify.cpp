@@ -7,6 +7,7 @@
 #include "tests/reference/optim_reference.hpp"
 #include "tests/reference/splat_reference.hpp"
 
+#include <algorithm>
 #include <Eigen/Core>
 #include <fmt/format.h>
 
@@ -200,6 +201,28 @@ TEST_F(DensifyTest, GrowthStopsAtTheCapacityInIndexOrder) {
     expect_result(got, expected.result);
     expect_matches(expected, model);
     EXPECT_EQ(got.count, capacity) << "the growth candidates outnumber the free slots";
+    EXPECT_GT(got.denied, 0u);
+  }
+}
+
+TEST_F(DensifyTest, MaxCountCapsGrowthBelowTheModelsCapacity) {
+  // mapping.max_gaussians: the model keeps room that densification may not take.
+  std::mt19937 rng(34);
+  host::DensifySettings s = test_settings();
+  const uint32_t n = 3000, capacity = n + 500;
+  const Scene scene = random_scene(rng, n, s);
+  for (uint32_t max_count : {n + 150, n - 40}) {  // above the count, and below it (the model already holds more)
+    s.max_count = max_count;
+    host::GaussianModel model = load(context(), scene, capacity);
+    garbage_spares(context(), model);
+    host::Densifier densifier(pipelines(), capacity);
+    const host::DensifyResult got = densifier.run(model, s, 3, 99);
+    // The same as a model whose capacity is the budget: max(count, max_count).
+    const auto expected =
+        reference::densify(scene.params, scene.first, scene.second, scene.stats, s, std::max(n, max_count), 3, 99);
+    expect_result(got, expected.result);
+    expect_matches(expected, model);
+    EXPECT_LE(got.count, std::max(n, max_count));
     EXPECT_GT(got.denied, 0u);
   }
 }

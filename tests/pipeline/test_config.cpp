@@ -109,6 +109,10 @@ TEST(Config, ErrorsNameTheKey) {
   EXPECT_EQ(parse_config("[window]\nevents_min = 5000\nmapping_events_max = 0\n", "c.toml").window.mapping_events_max, 0u);
   expect_error([] { parse_config("[init]\ngaussians = 2000000\n", "c.toml"); },
                {"'densify.max_gaussians' (1000000) must be >= init.gaussians (2000000)"});
+  expect_error([] { parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 150000\n", "c.toml"); },
+               {"c.toml:4:", "'mapping.max_gaussians' (150000) must be 0 or >= densify.max_gaussians (200000)"});
+  EXPECT_EQ(parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 0\n", "c.toml").mapping.max_gaussians,
+            0u);
   expect_error([] { parse_config("[loss\n", "c.toml"); }, {"c.toml:1:"});
   expect_error([] { parse_config("[chunk]\nduration = 0.1\n[chunk]\n", "c.toml"); }, {"c.toml:3:"});
   expect_error([] { parse_config("preset = 1\n", "c.toml"); }, {"'preset' must be a string"});

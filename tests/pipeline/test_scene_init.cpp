@@ -13,6 +13,7 @@ namespace {
 
 using host::pipeline::DepthImage;
 using host::pipeline::median_depth;
+using host::pipeline::median_depth_near;
 using host::pipeline::place_at_depth;
 using host::pipeline::random_cube;
 using host::pipeline::to_params;
@@ -194,6 +195,29 @@ TEST(SceneInit, PlaceAtDepthRejectsADepthImageOfAnotherSize) {
                std::invalid_argument);
   EXPECT_THROW(place_at_depth(gaussians, camera, DepthImage{32, 24, std::vector<float>(10, 1.0f)}),
                std::invalid_argument);
+}
+
+TEST(SceneInit, MedianDepthNearTakesTheBoxAroundThePixelAndWidensItWhenEmpty) {
+  // 8 x 6, unknown (0, NaN, negative, infinite) but for a 2 m patch at the left and a 5 m column at the right.
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  DepthImage depth{8, 6, std::vector<float>(48, 0.0f)};
+  for (uint32_t i = 0; i < 48; ++i) depth.depth[i] = (i % 3 == 0) ? nan : (i % 3 == 1 ? -1.0f : inf);
+  for (uint32_t y = 0; y < 3; ++y)
+    for (uint32_t x = 0; x < 2; ++x) depth.depth[y * 8 + x] = 2.0f + 0.1f * float(y);  // 2.0, 2.1, 2.2
+  for (uint32_t y = 0; y < 6; ++y) depth.depth[y * 8 + 7] = 5.0f;
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 1, 1, 1), 2.1f);  // the patch only
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 7, 5, 1), 5.0f);  // the column only
+  // Nothing within 1 px of (5, 5): the box doubles to 2, which reaches the column but not the patch.
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 5, 5, 1), 5.0f);
+  // From (3, 4) the box of 2 reaches one patch pixel, (1, 2), and no column pixel.
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 3, 4, 1), 2.2f);
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 3, 1, 1), 2.1f) << "the patch is within 2 of (3, 1), the column is not";
+  // Radius 0: the whole image, 6 values at 2-2.2 and 6 at 5 (the upper median).
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 4, 5, 0), 5.0f);
+  EXPECT_FLOAT_EQ(median_depth_near(depth, 100, 100, 1), 5.0f) << "a pixel outside is clamped to the image";
+  EXPECT_EQ(median_depth_near(DepthImage{8, 6, std::vector<float>(48, nan)}, 3, 3, 2), 0.0);
+  EXPECT_EQ(median_depth_near(DepthImage{}, 0, 0, 2), 0.0);
+  EXPECT_EQ(median_depth_near(DepthImage{8, 6, std::vector<float>(5, 1.0f)}, 0, 0, 2), 0.0) << "inconsistent size";
 }
 
 }  // namespace

@@ -225,6 +225,33 @@ TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
   }
 }
 
+// mapping.max_gaussians keeps room for the bundle adjustments' new Gaussians that densification may
+// not take; metrics.json lists each insertion. Densification here cannot grow at all (its cap is
+// init.gaussians), so every Gaussian beyond 2000 is a new one.
+TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set densify.max_gaussians=2000 --set mapping.max_gaussians=2300"
+                              " --set mapping.new_gaussians=120 --set mapping.new_depth_radius=6");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  ASSERT_TRUE(m.contains("insertions")) << m.dump(2);
+  const nlohmann::json& insertions = m["insertions"];
+  ASSERT_EQ(insertions.size(), 2u) << insertions.dump();  // before the bundle adjustments after chunks 5 and 8
+  uint32_t added = 0;
+  for (const auto& i : insertions) {
+    EXPECT_GE(i["room"].get<uint32_t>(), 180u) << i.dump();  // 300 free at first, less what the first took
+    EXPECT_GE(i["candidates"].get<uint32_t>(), i["added"].get<uint32_t>()) << i.dump();
+    EXPECT_EQ(i["added"].get<uint32_t>(), std::min(120u, i["candidates"].get<uint32_t>())) << i.dump();
+    added += i["added"].get<uint32_t>();
+  }
+  EXPECT_GT(added, 0u);
+  EXPECT_LE(m["gaussians"].get<uint32_t>(), 2000u + added) << "densification grew past densify.max_gaussians";
+  const std::string log = read_text(dir / "run/log.txt");
+  EXPECT_NE(log.find("mapping.new_gaussians: " + std::to_string(added) + " added over 2 insertions\n"),
+            std::string::npos) << log;
+}
+
 // init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
 // iterations split evenly, and each new knot starts at constant velocity, not at the identity.
 TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
@@ -418,9 +445,11 @@ TEST(CliRun, TinyRoomRegression) {
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
   // chunks, poses free in bundle adjustment under the smoothness prior, windows of up to 240k
-  // events in the stages that fit the Gaussians): ATE SE(3) 0.0136 m, Sim(3) 0.0009 m, PSNR
-  // 21.29 dB (seed 2: 0.0129, 0.0009, 21.55; with tracking's 20k windows everywhere, seed 1:
-  // 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved SE(3) by up to 0.01 m.
+  // events in the stages that fit the Gaussians, translation steps scaled to the scene's depth,
+  // lambda 0.5): ATE SE(3) 0.0145 m, Sim(3) 0.0010 m, PSNR 21.56 dB (the stop-17 preset: 0.0136,
+  // 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k windows
+  // everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved SE(3) by
+  // up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
   // Gaussians: measured 124 / 314 pixels kept, 23 / 38 Gaussians moved.

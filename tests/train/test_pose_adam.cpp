@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 namespace e2egs::testing {
@@ -38,6 +39,22 @@ TEST(PoseAdam, SkipsNonFiniteGradients) {
   EXPECT_TRUE(adam.step(3, host::Vector6d::Ones(), T));
   // Adam's first step moves every component by the learning rate.
   EXPECT_NEAR(host::se3_log(T).norm(), 1e-4 * std::sqrt(6.0), 1e-9);
+}
+
+TEST(PoseAdam, TranslationScaleSizesTheTranslationSteps) {
+  // lr.pose_translation_depth: Adam's first step is lr per component, times the scale for the
+  // translation; the rotation's is unchanged.
+  for (double scale : {1.0, 3.5, 0.25}) {
+    host::PoseAdam adam({1e-3});
+    adam.set_translation_scale(scale);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    host::Vector6d g;
+    g << 2.0, -5.0, 1e-3, -7.0, 0.5, 3.0;
+    ASSERT_TRUE(adam.step(0, g, T));
+    const host::Vector6d moved = host::se3_log(T);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(moved[i], -std::copysign(1e-3 * scale, g[i]), 1e-7 * scale) << i;
+    for (int i = 3; i < 6; ++i) EXPECT_NEAR(moved[i], -std::copysign(1e-3, g[i]), 1e-7) << i;
+  }
 }
 
 }  // namespace
