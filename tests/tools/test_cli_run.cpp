@@ -452,7 +452,8 @@ TEST(CliRun, TinyRoomRegression) {
   // up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 124 / 314 pixels kept, 23 / 38 Gaussians moved.
+  // Gaussians: measured 104 / 282 pixels kept, 23 / 37 Gaussians moved (the stop-17 preset: 124 /
+  // 314, 23 / 38).
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
   for (const auto& w : m["window_depth"]) {
