@@ -21,7 +21,7 @@ std::vector<shared::GaussianParams> to_params(const GaussianInit& init);
 // `opacity`, grey (f_dc 0). Deterministic in `seed`.
 std::vector<shared::GaussianParams> random_cube(uint32_t count, double extent, double opacity, uint64_t seed);
 
-// A depth image of the first view: camera z per pixel, row-major; <= 0 or not finite where unknown.
+// A depth image of a view: camera z per pixel, row-major; <= 0 or not finite where unknown.
 struct DepthImage {
   uint32_t width = 0, height = 0;
   std::vector<float> depth;
