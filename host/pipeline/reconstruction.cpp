@@ -389,7 +389,8 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
   const uint32_t n = std::min<uint32_t>(wanted, static_cast<uint32_t>(candidates.size()));
   record.added = n;
   std::partial_sort(candidates.begin(), candidates.begin() + n, candidates.end(), std::greater<>());
-  const double view_depth = median_depth_near(covered, 0, 0, 0);
+  const uint32_t radius = config.mapping.new_depth_radius;
+  const double view_depth = radius == 0 ? median_depth_near(covered, 0, 0, 0) : 0.0;  // one median for all
 
   std::vector<shared::GaussianParams> params;
   params.reserve(n);
@@ -399,10 +400,8 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
   for (uint32_t k = 0; k < n; ++k) {
     const uint32_t pixel = candidates[k].second;
     const double px = pixel % camera.width + u(rng) - 0.5, py = pixel / camera.width + u(rng) - 0.5;
-    const double near = config.mapping.new_depth_radius == 0
-                            ? view_depth
-                            : median_depth_near(covered, pixel % camera.width, pixel / camera.width,
-                                                config.mapping.new_depth_radius);
+    const double near =
+        radius == 0 ? view_depth : median_depth_near(covered, pixel % camera.width, pixel / camera.width, radius);
     const double d = (near > 0.0 ? near : scene_scale) * std::exp(jitter(rng));
     const Eigen::Vector3d X = T_wc * Eigen::Vector3d(d * (px - camera.cx) / camera.fx, d * (py - camera.cy) / camera.fy, d);
     shared::GaussianParams g{};
