@@ -29,25 +29,36 @@ std::vector<double> chunk_boundaries(double t_begin, double t_end, double durati
 }
 
 std::optional<SampledWindow> sample_window(const EventStream& events, double span_t0, double span_t1,
-                                           const WindowSampling& sampling, std::mt19937_64& rng) {
+                                           const WindowSampling& sampling, std::mt19937_64& rng, double end_from) {
   const auto [first, last] = events.index_range(span_t0, span_t1);
   if (last - first < 2) return std::nullopt;
+  const bool constrained = end_from > span_t0;
   SampledWindow w;
   if (sampling.by_count) {
+    // The window's last event is at index begin + n - 1 >= last_from.
+    const size_t last_from = constrained ? events.index_range(end_from, span_t1).first : first;
+    if (last_from >= last) return std::nullopt;
     const size_t available = last - first;
     const size_t lo = std::min<size_t>(std::max<uint32_t>(2, sampling.events_min), available);
     const size_t hi = std::min<size_t>(std::max<size_t>(lo, sampling.events_max), available);
     const size_t n = std::uniform_int_distribution<size_t>(lo, hi)(rng);
-    const size_t begin = first + std::uniform_int_distribution<size_t>(0, available - n)(rng);
+    const size_t earliest = std::max(first, last_from + 1 >= n ? last_from + 1 - n : first);
+    const size_t begin = earliest + std::uniform_int_distribution<size_t>(0, last - n - earliest)(rng);
     w.events = {static_cast<uint32_t>(begin), static_cast<uint32_t>(begin + n)};
     w.t0 = events.t[begin];
     w.t1 = events.t[begin + n - 1];
     if (!(w.t1 > w.t0)) w.t1 = std::nextafter(w.t0, span_t1);  // a burst of equal timestamps
   } else {
+    if (constrained && end_from >= span_t1) return std::nullopt;
     const double span = span_t1 - span_t0;
     const double lo = std::min(sampling.dt_min, span), hi = std::min(std::max(sampling.dt_max, lo), span);
     const double dt = std::uniform_real_distribution<double>(lo, hi)(rng);
-    w.t0 = span_t0 + std::uniform_real_distribution<double>(0.0, span - dt)(rng);
+    if (constrained) {
+      const double earliest = std::max(span_t0, end_from - dt);
+      w.t0 = earliest + std::uniform_real_distribution<double>(0.0, std::max(0.0, span_t1 - dt - earliest))(rng);
+    } else {
+      w.t0 = span_t0 + std::uniform_real_distribution<double>(0.0, span - dt)(rng);
+    }
     w.t1 = w.t0 + dt;
     const auto [b, e] = events.index_range(w.t0, w.t1);
     w.events = {static_cast<uint32_t>(b), static_cast<uint32_t>(e)};

@@ -11,6 +11,7 @@
 #include "host/gpu/event_maps.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <random>
 #include <span>
@@ -37,8 +38,11 @@ struct SampledWindow {
   double t0 = 0, t1 = 0;  // the window's times, t0 < t1
 };
 
-// One window inside [span_t0, span_t1); nullopt when the span holds fewer than 2 events.
+// One window inside [span_t0, span_t1) that ends at or after `end_from` (its last event, or t1 in
+// mode "time"; end_from <= span_t0: anywhere); nullopt when the span holds fewer than 2 events or
+// none from end_from on.
 std::optional<SampledWindow> sample_window(const EventStream& events, double span_t0, double span_t1,
-                                           const WindowSampling& sampling, std::mt19937_64& rng);
+                                           const WindowSampling& sampling, std::mt19937_64& rng,
+                                           double end_from = -std::numeric_limits<double>::infinity());
 
 }  // namespace e2egs::host::pipeline

@@ -242,6 +242,9 @@ void check_consistency(const Config& c, const toml::table& root, const Locator& 
   if (c.window.events_max < c.window.events_min)
     fail("window", "events_max",
          fmt::format("({}) must be >= window.events_min ({})", c.window.events_max, c.window.events_min));
+  if (c.tracking.events_max != 0 && c.tracking.events_max < c.window.events_min)
+    fail("tracking", "events_max",
+         fmt::format("({}) must be 0 or >= window.events_min ({})", c.tracking.events_max, c.window.events_min));
   if (c.window.mapping_events_max != 0 && c.window.mapping_events_max < c.window.events_min)
     fail("window", "mapping_events_max",
          fmt::format("({}) must be 0 or >= window.events_min ({})", c.window.mapping_events_max, c.window.events_min));

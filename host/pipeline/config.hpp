@@ -130,6 +130,11 @@ struct TrackingConfig {
   // adjustment every chunk is tracked once more on the final map, from the truth's knots.
   bool groundtruth_oracle = false;
   bool retrack_final = false;
+  // Tracking's windows may start this many chunks back (1: within the new chunk); every window
+  // ends in the new chunk, so each one constrains its knot, and a longer one sees more parallax.
+  uint32_t window_chunks = 1;
+  uint32_t events_max = 0;  // mode "count": most events in a tracking window; 0: window.events_max
+  double prior_flow_stiffness = 1.0;  // as mapping.smoothing_flow_stiffness, for the constant-velocity prior
   bool operator==(const TrackingConfig&) const = default;
 };
 
@@ -159,6 +164,9 @@ struct MappingConfig {
   // Room for the new Gaussians beyond what densification may grow to (densify.max_gaussians);
   // 0: none beyond it.
   uint32_t max_gaussians = 0;
+  // The smoothness prior's stiffness along the knot motions that move the image centre (at the
+  // scene's median depth) times this; 1: the same in every direction (motion_priors.hpp).
+  double smoothing_flow_stiffness = 1.0;
   bool operator==(const MappingConfig&) const = default;
 };
 

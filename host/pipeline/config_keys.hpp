@@ -158,6 +158,14 @@ void visit_config(C& c, V& v) {
   v.boolean("retrack_final", c.tracking.retrack_final,
             "diagnostic: after the final bundle adjustment every chunk is tracked again on the final map from the "
             "ground truth's knots, its error to metrics.json (the written trajectory stays the run's)");
+  v.integer("window_chunks", c.tracking.window_chunks, {1, 100000},
+            "a tracking window may start this many chunks back (1: inside the new chunk); every window ends in the "
+            "new chunk, the older knots held");
+  v.integer("events_max", c.tracking.events_max, {0, 1'000'000'000},
+            "most events in a tracking window (mode \"count\"); 0: window.events_max; else >= window.events_min");
+  v.real("prior_flow_stiffness", c.tracking.prior_flow_stiffness, {0, 1e6},
+         "the constant-velocity prior's stiffness along the two knot motions that move the image centre times this "
+         "(as mapping.smoothing_flow_stiffness); 1: the same in every direction");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");
@@ -188,6 +196,10 @@ void visit_config(C& c, V& v) {
   v.integer("max_gaussians", c.mapping.max_gaussians, {0, kCount},
             "the bundle adjustments' new Gaussians may fill the model up to this many, densification only up to "
             "densify.max_gaussians; 0: densify.max_gaussians for both; else >= densify.max_gaussians");
+  v.real("smoothing_flow_stiffness", c.mapping.smoothing_flow_stiffness, {0, 1e6},
+         "the smoothness prior's stiffness along the two knot motions that move the image centre (rho_x / d + "
+         "theta_y, rho_y / d - theta_x at the scene's median depth d) times this; the parallax combinations and the "
+         "other axes keep theirs; 1: the same in every direction, 0: those flows free");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -8,19 +8,30 @@
 
 namespace e2egs::host::pipeline {
 
-Vector6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg) {
-  if (!(weight >= 0 && sigma_translation > 0 && sigma_rotation_deg > 0 && std::isfinite(weight)))
-    throw std::invalid_argument(fmt::format("motion prior: weight {}, sigmas {} and {} degrees", weight,
-                                            sigma_translation, sigma_rotation_deg));
+Matrix6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg,
+                                double flow_stiffness, double depth) {
+  const bool finite = std::isfinite(weight) && std::isfinite(sigma_translation) && std::isfinite(sigma_rotation_deg) &&
+                      std::isfinite(flow_stiffness) && std::isfinite(depth);
+  if (!(finite && weight >= 0 && sigma_translation > 0 && sigma_rotation_deg > 0 && flow_stiffness >= 0 && depth > 0))
+    throw std::invalid_argument(fmt::format("motion prior: weight {}, sigmas {} and {} degrees, flow stiffness {}, depth {}",
+                                            weight, sigma_translation, sigma_rotation_deg, flow_stiffness, depth));
   const double sr = sigma_rotation_deg * M_PI / 180.0;
-  Vector6d precision;
-  precision << Eigen::Vector3d::Constant(weight / (sigma_translation * sigma_translation)),
+  Vector6d diagonal;
+  diagonal << Eigen::Vector3d::Constant(weight / (sigma_translation * sigma_translation)),
       Eigen::Vector3d::Constant(weight / (sr * sr));
-  return precision;
+  if (flow_stiffness == 1.0) return diagonal.asDiagonal();
+  // xi = S^-1 z, so the flow rho_x / d + theta_y is (sigma_t / d) z_0 + sigma_r z_4 over sqrt(weight).
+  Vector6d ux = Vector6d::Zero(), uy = Vector6d::Zero();
+  ux[0] = sigma_translation / depth, ux[4] = sr;
+  uy[1] = sigma_translation / depth, uy[3] = -sr;
+  ux.normalize(), uy.normalize();
+  const Matrix6d whitened = Matrix6d::Identity() - (1.0 - flow_stiffness) * (ux * ux.transpose() + uy * uy.transpose());
+  const Vector6d S = diagonal.cwiseSqrt();
+  return S.asDiagonal() * whitened * S.asDiagonal();
 }
 
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
-                                                               size_t last_knot, const Vector6d& precision) {
+                                                               size_t last_knot, const Matrix6d& precision) {
   std::vector<TrainingStepSettings::PosePrior> priors;
   for (size_t k = std::max<size_t>(1, first_knot); k <= last_knot && k + 1 < trajectory.size(); ++k) {
     const double tau =

@@ -14,9 +14,18 @@
 
 namespace e2egs::host::pipeline {
 
-// weight / sigma^2 per axis of xi = [rho; theta]: sigma_translation in scene units, sigma_rotation
-// in degrees. Throws std::invalid_argument unless weight >= 0 and both sigmas are positive.
-Vector6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg);
+// The precision P of a prior 1/2 xi^T P xi on xi = [rho; theta] (camera frame): weight / sigma^2 per
+// axis, sigma_translation in scene units, sigma_rotation in degrees, with the stiffness along the
+// two directions that move the image centre times `flow_stiffness`. Those directions are where the
+// events see a knot best: the image-centre flow of a point at `depth` is f (rho_x / d + theta_y,
+// rho_y / d - theta_x), while the other combinations of a sideways step and a pan (rho_x / d -
+// theta_y, rho_y / d + theta_x) only show in parallax. In the whitened coordinates z (|z|^2 / 2 the
+// diagonal prior's energy) the flows lie along unit vectors u_x, u_y, and
+//   P = S (I - (1 - flow_stiffness) (u_x u_x^T + u_y u_y^T)) S,  S = diag(sqrt(weight) / sigma):
+// flow_stiffness = 1 is the diagonal prior, 0 leaves the flows free. Throws std::invalid_argument
+// unless weight >= 0, both sigmas and depth are positive and flow_stiffness >= 0 (all finite).
+Matrix6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg,
+                                double flow_stiffness = 1.0, double depth = 1.0);
 
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
@@ -24,6 +33,6 @@ Vector6d motion_prior_precision(double weight, double sigma_translation, double 
 // rebuilds them each step; within a step the means are constants (the neighbours are not pulled
 // by them), so this is an iterative smoother, not the gradient of a second-difference energy.
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
-                                                               size_t last_knot, const Vector6d& precision);
+                                                               size_t last_knot, const Matrix6d& precision);
 
 }  // namespace e2egs::host::pipeline

@@ -38,6 +38,7 @@ struct StageSpec {
   bool motion_prior = false;               // the constant-velocity prior on last_knot (tracking)
   bool shared_velocity = false;            // knots first..last move at one velocity (init.constant_velocity)
   uint32_t schedule_offset = 0;            // iterations of the same stage before this run (densification schedule)
+  bool windows_end_in_last_chunk = false;  // every window ends in last_chunk (tracking reaching back)
 };
 
 uint32_t capacity_for(const Config& c) {
@@ -72,6 +73,7 @@ struct Reconstruction::State {
     sampling.events_max = config.window.events_max;
     mapping_sampling = sampling;
     if (config.window.mapping_events_max > 0) mapping_sampling.events_max = config.window.mapping_events_max;
+    if (config.tracking.events_max > 0) sampling.events_max = config.tracking.events_max;
     zero_edges = engine::device_buffer<float>(context, camera.pixels(), "zero edge map");
     engine::upload(context, zero_edges, std::vector<float>(camera.pixels(), 0.0f));
   }
@@ -338,8 +340,12 @@ void Reconstruction::State::track(size_t chunk, const char* stage) {
                        boundaries[chunk], boundaries[chunk + 1]));
     return;
   }
-  run_stage({stage, chunk, chunk, config.tracking.iterations, false, chunk + 1, chunk + 1, config.tracking.lr_pose,
-             true, true});
+  // Windows may reach back over chunks whose knots stay; each one ends in the new chunk.
+  const size_t reach = std::min<size_t>(config.tracking.window_chunks, chunk + 1);
+  StageSpec spec{stage, chunk + 1 - reach, chunk, config.tracking.iterations, false, chunk + 1, chunk + 1,
+                 config.tracking.lr_pose, true, true};
+  spec.windows_end_in_last_chunk = reach > 1;
+  run_stage(spec);
 }
 
 void Reconstruction::State::retrack_on_final_map(size_t init_chunks) {
@@ -465,16 +471,18 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,
                                     motion_prior_precision(config.tracking.prior_weight,
                                                            config.tracking.prior_sigma_translation,
-                                                           config.tracking.prior_sigma_rotation)});
+                                                           config.tracking.prior_sigma_rotation,
+                                                           config.tracking.prior_flow_stiffness, scene_scale)});
   }
   // Every other stage that moves knots may hold them to their neighbours' geodesic (re-centred
   // each iteration, as the knots move).
   const bool smoothing = !spec.motion_prior && config.mapping.smoothing_weight > 0 &&
                          settings.first_knot <= settings.last_knot;
-  const Vector6d smoothing_precision =
+  const Matrix6d smoothing_precision =
       smoothing ? motion_prior_precision(config.mapping.smoothing_weight, config.tracking.prior_sigma_translation,
-                                         config.tracking.prior_sigma_rotation)
-                : Vector6d::Zero();
+                                         config.tracking.prior_sigma_rotation, config.mapping.smoothing_flow_stiffness,
+                                         scene_scale)
+                : Matrix6d::Zero();
   settings.adam.lr_means = float(config.lr.means * scene_scale);
   settings.adam.lr_log_scales = float(config.lr.log_scales);
   settings.adam.lr_rotation = float(config.lr.rotation);
@@ -499,7 +507,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     sampled.clear();
     edge_ranges.clear();
     for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
-      const auto w = sample_window(events, span_t0, span_t1, window_sampling, rng);
+      const auto w = sample_window(events, span_t0, span_t1, window_sampling, rng,
+                                   spec.windows_end_in_last_chunk ? boundaries[spec.last_chunk] : span_t0);
       if (!w) break;
       sampled.push_back(*w);
       events_used += w->events.end - w->events.begin;

@@ -128,8 +128,9 @@ TrainingStepReport SplatTrainer::step(std::span<const TrainingWindow> windows, K
   for (const TrainingStepSettings::PosePrior& prior : settings.pose_priors) {
     if (prior.knot >= trajectory.size()) continue;
     const Vector6d xi = se3_log(trajectory.knot(prior.knot) * prior.mean.inverse(Eigen::Isometry));
-    report.knot_gradients[prior.knot] += prior.precision.cwiseProduct(xi);
-    report.prior += 0.5 * xi.dot(prior.precision.cwiseProduct(xi));
+    const Vector6d pull = prior.precision * xi;
+    report.knot_gradients[prior.knot] += pull;
+    report.prior += 0.5 * xi.dot(pull);
   }
   report.finite = std::isfinite(report.loss);
   for (const Vector6d& g : report.knot_gradients) report.finite = report.finite && g.allFinite();

@@ -47,14 +47,14 @@ struct TrainingStepSettings {
   // Knots [first_knot, last_knot] take a pose step (none when first_knot > last_knot).
   size_t first_knot = 1, last_knot = 0;
   double pose_learning_rate = 1e-4;
-  // Gaussian priors on knots, added to the loss as 1/2 xi^T diag(precision) xi with
-  // xi = Log(T_knot mean^-1) ([rho; theta], the frame of the left perturbation): tracking's
-  // constant-velocity prior. Their gradient, diag(precision) xi (exact to first order in xi), joins
-  // the knot's before the Adam step.
+  // Gaussian priors on knots, added to the loss as 1/2 xi^T precision xi with
+  // xi = Log(T_knot mean^-1) ([rho; theta], the frame of the left perturbation; precision symmetric,
+  // positive semi-definite): tracking's constant-velocity prior, bundle adjustment's smoothness.
+  // Their gradient, precision xi (exact to first order in xi), joins the knot's before the Adam step.
   struct PosePrior {
     size_t knot = 0;
     Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
-    Vector6d precision = Vector6d::Zero();
+    Matrix6d precision = Matrix6d::Zero();
   };
   std::vector<PosePrior> pose_priors;
 };

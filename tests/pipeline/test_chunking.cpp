@@ -73,5 +73,44 @@ TEST(Chunking, TimeWindowsHaveTheirLength) {
   }
 }
 
+TEST(Chunking, WindowsEndFromTheGivenTimeAndStillCoverTheSpansStart) {
+  const auto events = stream(10000, 1.0);  // event k at k / 10000 s
+  host::pipeline::WindowSampling count;
+  count.by_count = true;
+  count.events_min = 100, count.events_max = 1500;
+  host::pipeline::WindowSampling time;
+  time.by_count = false;
+  time.dt_min = 0.01, time.dt_max = 0.15;
+  std::mt19937_64 rng(3);
+  bool reached_back = false;
+  for (int k = 0; k < 300; ++k) {
+    const auto c = host::pipeline::sample_window(events, 0.2, 0.4, count, rng, 0.3);
+    ASSERT_TRUE(c);
+    EXPECT_GE(c->events.begin, 2000u);
+    EXPECT_LE(c->events.end, 4000u);
+    EXPECT_GE(c->events.end - 1, 3000u) << "the last event is before end_from";
+    EXPECT_GE(c->t1, 0.3);
+    reached_back = reached_back || c->t0 < 0.3 - 0.01;
+    const auto t = host::pipeline::sample_window(events, 0.2, 0.4, time, rng, 0.3);
+    ASSERT_TRUE(t);
+    EXPECT_GE(t->t0, 0.2);
+    EXPECT_GE(t->t1, 0.3 - 1e-12);
+    EXPECT_LE(t->t1, 0.4 + 1e-12);
+    EXPECT_GE(t->t1 - t->t0, 0.01 - 1e-12);
+  }
+  EXPECT_TRUE(reached_back) << "no window started before end_from";
+  // Nothing from end_from on: no window; end_from at or before the span's start: unconstrained,
+  // the same draws as without it.
+  EXPECT_FALSE(host::pipeline::sample_window(events, 0.2, 0.4, count, rng, 0.4));
+  EXPECT_FALSE(host::pipeline::sample_window(events, 0.2, 0.4, time, rng, 0.5));
+  std::mt19937_64 a(4), b(4);
+  for (int k = 0; k < 50; ++k) {
+    const auto x = host::pipeline::sample_window(events, 0.2, 0.4, count, a, 0.1);
+    const auto y = host::pipeline::sample_window(events, 0.2, 0.4, count, b);
+    EXPECT_EQ(x->events.begin, y->events.begin);
+    EXPECT_EQ(x->events.end, y->events.end);
+  }
+}
+
 }  // namespace
 }  // namespace e2egs::testing

@@ -107,6 +107,9 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { parse_config("[window]\nevents_min = 5000\nmapping_events_max = 4000\n", "c.toml"); },
                {"c.toml:3:", "'window.mapping_events_max' (4000) must be 0 or >= window.events_min (5000)"});
   EXPECT_EQ(parse_config("[window]\nevents_min = 5000\nmapping_events_max = 0\n", "c.toml").window.mapping_events_max, 0u);
+  expect_error([] { parse_config("[window]\nevents_min = 5000\n[tracking]\nevents_max = 4000\n", "c.toml"); },
+               {"c.toml:4:", "'tracking.events_max' (4000) must be 0 or >= window.events_min (5000)"});
+  expect_error([] { parse_config("[tracking]\nwindow_chunks = 0\n", "c.toml"); }, {"c.toml:2:", "tracking.window_chunks"});
   expect_error([] { parse_config("[init]\ngaussians = 2000000\n", "c.toml"); },
                {"'densify.max_gaussians' (1000000) must be >= init.gaussians (2000000)"});
   expect_error([] { parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 150000\n", "c.toml"); },

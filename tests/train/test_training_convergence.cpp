@@ -168,7 +168,8 @@ TEST_F(GpuTest, TrainingRecoversAPosePerturbedByFiveDegreesAndFiveCentimetres) {
 }
 
 // A pose prior is part of the objective: its energy is reported as 1/2 xi^T P xi, and where it
-// outweighs the (here perfectly fitted) events, the knot settles at the prior's mean.
+// outweighs the (here perfectly fitted) events, the knot settles at the prior's mean. P couples a
+// step with a turn, as the flow-stiffness priors do.
 TEST_F(GpuTest, APosePriorPullsTheKnotToItsMean) {
   std::mt19937 rng(5);
   const auto gt_trajectory = trajectory(gt_start(), gt_end());
@@ -184,15 +185,18 @@ TEST_F(GpuTest, APosePriorPullsTheKnotToItsMean) {
   trainer.model().upload(gt);
   host::PoseAdam pose_adam;
   host::TrainingStepSettings settings = pose_only_settings();
-  host::Vector6d precision;
-  precision << 1e6, 2e6, 3e6, 4e6, 5e6, 6e6;
+  host::Vector6d diagonal;
+  diagonal << 1e6, 2e6, 3e6, 4e6, 5e6, 6e6;
+  host::Matrix6d precision = diagonal.asDiagonal();
+  precision(0, 4) = precision(4, 0) = 1.5e6;  // positive definite: 1e6 * 5e6 > 1.5e6^2
+  precision(1, 3) = precision(3, 1) = -1e6;
   settings.pose_priors.push_back({1, prior_mean, precision});
 
   const host::Vector6d xi0 = host::se3_log(estimate.knot(1) * prior_mean.inverse());
   settings.pose_learning_rate = 0.0;  // a step of zero length: the report at the start
   const auto first = trainer.step(targets.windows, estimate, pose_adam, settings);
   ASSERT_TRUE(first.finite);
-  EXPECT_NEAR(first.prior, 0.5 * xi0.dot(precision.cwiseProduct(xi0)), 1e-9 * first.prior);
+  EXPECT_NEAR(first.prior, 0.5 * xi0.dot(precision * xi0), 1e-9 * first.prior);
 
   const int iterations = 200;
   for (int it = 0; it < iterations; ++it) {
