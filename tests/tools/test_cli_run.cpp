@@ -253,6 +253,26 @@ TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
 }
 
 // init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
+// tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
+// held): with a cap above one chunk's events (~30k here), only the reaching windows get past it.
+TEST(CliRun, TrackingWindowsReachBackOverTheHeldChunks) {
+  std::map<uint32_t, uint64_t> longest;
+  for (const uint32_t reach : {1u, 3u}) {
+    TempDir dir;
+    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                                " --set tracking.events_max=90000 --set tracking.window_chunks=" + std::to_string(reach) +
+                                " --set mapping.iterations=0 --set mapping.final_iterations=0");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+    for (const auto& s : m["stages"])
+      if (s["stage"] == "tracking") longest[reach] = s["longest_window_events"].get<uint64_t>();
+  }
+  ASSERT_EQ(longest.size(), 2u);
+  EXPECT_LT(longest[1], 45000u) << "a window inside one chunk";
+  EXPECT_GT(longest[3], longest[1] + 15000u) << "no window reached back";
+  EXPECT_LE(longest[3], 90000u);
+}
+
 // iterations split evenly, and each new knot starts at constant velocity, not at the identity.
 TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
   TempDir dir;
