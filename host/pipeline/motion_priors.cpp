@@ -19,6 +19,7 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
   Vector6d diagonal;
   diagonal << Eigen::Vector3d::Constant(weight / (sigma_translation * sigma_translation)),
       Eigen::Vector3d::Constant(weight / (sr * sr));
+  // Exactly the diagonal at stiffness 1: S I S would round each entry differently (sqrt, square).
   if (flow_stiffness == 1.0) return diagonal.asDiagonal();
   // xi = S^-1 z, so the flow rho_x / d + theta_y is (sigma_t / d) z_0 + sigma_r z_4 over sqrt(weight).
   Vector6d ux = Vector6d::Zero(), uy = Vector6d::Zero();

@@ -38,7 +38,7 @@ struct StageSpec {
   bool motion_prior = false;               // the constant-velocity prior on last_knot (tracking)
   bool shared_velocity = false;            // knots first..last move at one velocity (init.constant_velocity)
   uint32_t schedule_offset = 0;            // iterations of the same stage before this run (densification schedule)
-  bool windows_end_in_last_chunk = false;  // every window ends in last_chunk (tracking reaching back)
+  bool windows_end_in_last_chunk = false;  // every window ends in last_chunk (tracking; no bound when it is the first)
 };
 
 uint32_t capacity_for(const Config& c) {
@@ -344,7 +344,7 @@ void Reconstruction::State::track(size_t chunk, const char* stage) {
   const size_t reach = std::min<size_t>(config.tracking.window_chunks, chunk + 1);
   StageSpec spec{stage, chunk + 1 - reach, chunk, config.tracking.iterations, false, chunk + 1, chunk + 1,
                  config.tracking.lr_pose, true, true};
-  spec.windows_end_in_last_chunk = reach > 1;
+  spec.windows_end_in_last_chunk = true;
   run_stage(spec);
 }
 
