@@ -64,6 +64,10 @@ lr_pose = 1e-3
 # A sideways step and a pan move this low-parallax view alike within one chunk; the prior keeps
 # the tracked knot near constant velocity where the events cannot tell them apart (README).
 prior_weight = 0.01
+# Tracking windows of up to a whole chunk (~30k events): more events a window outweigh the
+# quantisation of 0.2-1 events a pixel; 1.5 s, seeds 1 / 2 / 3: ATE SE(3) 2.18% / 2.12% / 2.21%
+# against 2.31% / 2.27% / 2.88% with 20k (README).
+events_max = 30000
 
 [mapping]
 window_chunks = 6

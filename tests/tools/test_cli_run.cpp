@@ -480,16 +480,18 @@ TEST(CliRun, TinyRoomRegression) {
     EXPECT_GT(w["pixels_kept"].get<int>(), 30) << w.dump();
     EXPECT_GT(w["gaussians_moved"].get<int>(), 5) << w.dump();
   }
-  // Tracking draws the preset's windows of at most 20k events; the stages that fit the Gaussians
-  // draw up to window.mapping_events_max = 240k (bounded by their span, 80k events and more here).
+  // Tracking draws the preset's windows of at most 30k events (tracking.events_max, about a
+  // chunk); the stages that fit the Gaussians draw up to window.mapping_events_max = 240k (bounded
+  // by their span, 80k events and more here).
   std::map<std::string, uint64_t> longest;
   for (const auto& s : m["stages"]) {
     EXPECT_GT(s["windows"].get<uint64_t>(), 0u) << s.dump();
     longest[s["stage"].get<std::string>()] = s["longest_window_events"].get<uint64_t>();
   }
   for (const char* stage : {"init", "tracking", "mapping", "final"}) ASSERT_TRUE(longest.contains(stage)) << stage;
-  EXPECT_LE(longest["tracking"], 20000u);
-  for (const char* stage : {"init", "mapping", "final"}) EXPECT_GT(longest[stage], 20000u) << stage;
+  EXPECT_LE(longest["tracking"], 30000u);
+  EXPECT_GT(longest["tracking"], 20000u) << "tracking.events_max not applied";
+  for (const char* stage : {"init", "mapping", "final"}) EXPECT_GT(longest[stage], 30000u) << stage;
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
