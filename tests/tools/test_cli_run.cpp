@@ -465,15 +465,16 @@ TEST(CliRun, TinyRoomRegression) {
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
   // chunks, poses free in bundle adjustment under the smoothness prior, windows of up to 240k
-  // events in the stages that fit the Gaussians, translation steps scaled to the scene's depth,
-  // lambda 0.5): ATE SE(3) 0.0145 m, Sim(3) 0.0010 m, PSNR 21.56 dB (the stop-17 preset: 0.0136,
-  // 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k windows
-  // everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved SE(3) by
-  // up to 0.01 m.
+  // events in the stages that fit the Gaussians and of up to 30k in tracking, translation steps
+  // scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0154 m, Sim(3) 0.0010 m, PSNR 21.60 dB
+  // (the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
+  // 0.0136, 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k
+  // windows everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved
+  // SE(3) by up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 104 / 282 pixels kept, 23 / 37 Gaussians moved (the stop-17 preset: 124 /
-  // 314, 23 / 38).
+  // Gaussians: measured 105 / 291 pixels kept, 25 / 29 Gaussians moved (the stop-18 preset: 104 /
+  // 282, 23 / 37; the stop-17 preset: 124 / 314, 23 / 38).
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
   for (const auto& w : m["window_depth"]) {
