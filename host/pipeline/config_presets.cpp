@@ -65,8 +65,8 @@ lr_pose = 1e-3
 # the tracked knot near constant velocity where the events cannot tell them apart (README).
 prior_weight = 0.01
 # Tracking windows of up to a whole chunk (~30k events): more events a window outweigh the
-# quantisation of 0.2-1 events a pixel; 1.5 s, seeds 1 / 2 / 3: ATE SE(3) 2.18% / 2.12% / 2.21%
-# against 2.31% / 2.27% / 2.88% with 20k (README).
+# quantisation of 0.2-1 events a pixel; 1.5 s, seeds 1-5: ATE SE(3) mean 2.22% against 2.37%
+# with 20k (worst 2.52% against 2.88%), Sim(3) unchanged; 40k: 2.44% on seed 1 (README).
 events_max = 30000
 
 [mapping]
