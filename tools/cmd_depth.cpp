@@ -1,8 +1,7 @@
 // e2egs depth: the depth of one view from the events of a time range at known poses (the space
 // sweep of host/pipeline/event_depth.hpp), compared with a ground-truth depth image when given;
 // or, with --focus-profile, how the sweep's focus changes when the trajectory is bent at one time
-// (what a focus-maximising tracker or bundle adjustment would see: README, "Pose-free
-// reconstruction").
+// (what a focus-maximising tracker or bundle adjustment would see: docs/reconstruction-log.md).
 
 #include "host/camera/calibration_io.hpp"
 #include "host/geometry/se3.hpp"
@@ -148,8 +147,8 @@ void register_depth(CLI::App& app) {
       "depth", "Depth of one view from the events of [t0, t1) at known poses (space sweep, EMVS)");
   command->footer(
       "Every event's viewing ray, at the trajectory's pose at its time, votes into planes of the reference\n"
-      "view uniform in inverse depth; a pixel keeps the depth of most votes where it stands out (README,\n"
-      "'Depth from events'). --out gets camera z per pixel, 0 where none was kept (EXR keeps the values).\n"
+      "view uniform in inverse depth; a pixel keeps the depth of most votes where it stands out\n"
+      "(docs/reconstruction-log.md). --out gets camera z per pixel, 0 where none was kept (EXR keeps the values).\n"
       "With --groundtruth-depth (e.g. a frame of the simulator's depth.txt) the errors are printed.\n"
       "--focus-profile T prints instead how the focus changes when every pose near T is moved by\n"
       "Exp(w(t) delta) (w: a hat of --profile-width around T), along each camera axis and along the step-\n"

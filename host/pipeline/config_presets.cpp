@@ -27,7 +27,7 @@ per_iteration = 2
 # adjustment's 6 chunks hold ~170k-240k on the tiny room, so a window may span most or all of them):
 # an edge at the wrong depth lands several pixels off between a long window's ends, which no
 # contrast makes up for; 1.5 s, seeds 1 / 2: 20.1 / 20.0 dB against 19.0 / 19.1, ATE SE(3)
-# 2.31% / 2.42% against 2.44% / 2.55% (README).
+# 2.31% / 2.42% against 2.44% / 2.55% (docs/reconstruction-log.md).
 mapping_events_max = 240000
 
 [init]
@@ -35,7 +35,7 @@ chunks = 3
 iterations = 300
 gaussians = 2000
 # The rooms are 6 m boxes seen from about 1.5 m inside a wall: the depths the camera sees lie in
-# 2.5-6 m. Events fix no metric scale, so this prior sets it (README, "Reconstruction": with the
+# 2.5-6 m. Events fix no metric scale, so this prior sets it (docs/reconstruction-log.md: with the
 # generic 0.5-6 the map starts 4x too close and the tracked motion shrinks with it).
 depth_min = 2.5
 depth_max = 6.0
@@ -43,8 +43,8 @@ depth_max = 6.0
 # that only edges make events before anything is learnt.
 f_dc_spread = 1.0
 # The initial knots at the velocity whose event rays meet best in a space sweep, not at the
-# identity: from the identity the event loss lands in a mirrored or pan-for-step motion (README,
-# "Pose-free reconstruction"); the sweep finds the motion to 0.1 degrees and 7% a chunk.
+# identity: from the identity the event loss lands in a mirrored or pan-for-step motion
+# (docs/reconstruction-log.md); the sweep finds the motion to 0.1 degrees and 7% a chunk.
 motion = "sweep"
 
 [edge_init]
@@ -54,7 +54,7 @@ tile = 16
 border = 8
 # Half the loss from SSIM, which compares the event maps' structure whatever their amplitude. With
 # knots free to translate (lr.pose_translation_depth) the L2 term alone fits an imperfect map best
-# with shorter translations (scale 1.08-1.11 on the 1.5 s room); with it 0.98-1.04 (README).
+# with shorter translations (scale 1.08-1.11 on the 1.5 s room); with it 0.98-1.04 (docs/reconstruction-log.md).
 lambda = 0.5
 
 [tracking]
@@ -62,11 +62,11 @@ iterations = 25
 # The camera moves ~4 cm per chunk: IncEventGS's 1e-4 per step could not follow.
 lr_pose = 1e-3
 # A sideways step and a pan move this low-parallax view alike within one chunk; the prior keeps
-# the tracked knot near constant velocity where the events cannot tell them apart (README).
+# the tracked knot near constant velocity where the events cannot tell them apart (docs/reconstruction-log.md).
 prior_weight = 0.01
 # Tracking windows of up to a whole chunk (~30k events): more events a window outweigh the
 # quantisation of 0.2-1 events a pixel; 1.5 s, seeds 1-5: ATE SE(3) mean 2.22% against 2.37%
-# with 20k (worst 2.52% against 2.88%), Sim(3) unchanged; 40k: 2.44% on seed 1 (README).
+# with 20k (worst 2.52% against 2.88%), Sim(3) unchanged; 40k: 2.44% on seed 1 (docs/reconstruction-log.md).
 events_max = 30000
 
 [mapping]
@@ -79,23 +79,23 @@ final_iterations = 100
 new_gaussians = 100
 # Within a 6-chunk window (~25 cm of path) an edge 1 m off in depth moves at most ~3 px and its
 # contrast can absorb the rest, so the bundle adjustment barely learns depth; a space sweep of the
-# last 12 chunks' events at the tracked knots gives it (README, "Pose-free reconstruction").
+# last 12 chunks' events at the tracked knots gives it (docs/reconstruction-log.md).
 event_depth_chunks = 12
 # Free poses in bundle adjustment trade a sideways step for a pan as tracking would (4.0% ATE
 # against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%) on the
-# tiny rooms, and lose on the 346x260 office at 0.1 s chunks (15% against 10.7%; README).
+# tiny rooms, and lose on the 346x260 office at 0.1 s chunks (15% against 10.7%; docs/reconstruction-log.md).
 smoothing_weight = 1.0
 
 [lr]
 # IncEventGS's pose rate, for the initialisation and bundle adjustment under the smoothness prior.
 pose = 1e-4
 # 20x IncEventGS's 1.6e-4: the prior's depths are off by up to a metre, 0.6 mm a step moves them
-# too little in the ~800 steps of a run (README).
+# too little in the ~800 steps of a run (docs/reconstruction-log.md).
 means = 0.0032
 # Translation steps as large in the image as rotation steps at the scene's median depth (~3.5 m):
 # with one rate for both, Adam moves a point 3.5x as far by turning as by stepping, and a flow error
 # is taken up by a turn (1.5 s, seeds 1 / 2, with loss.lambda = 0.5: Sim(3) 2.05% / 2.18% against
-# 2.28% / 2.31%; the 346x260 office 5.9% against 9.2%; README).
+# 2.28% / 2.31%; the 346x260 office 5.9% against 9.2%; docs/reconstruction-log.md).
 pose_translation_depth = 1.0
 
 [densify]

@@ -2,7 +2,7 @@
 // Priors on the trajectory's knots, for SplatTrainer's pose_priors: the precision of a motion
 // prior from its sigmas, and the smoothness prior of bundle adjustment. Tracking holds the new
 // knot near constant velocity because a sideways step and a pan look alike to the event loss in
-// one chunk (README, "Pose-free reconstruction"); bundle adjustment meets the same ambiguity over
+// one chunk (docs/reconstruction-log.md); bundle adjustment meets the same ambiguity over
 // its window, and with free poses and no prior it drifts (measured: 4.0% against 2.6% frozen on
 // the tiny room). The smoothness prior pulls each knot it moves towards the geodesic between its
 // neighbours, so that the poses move only where the events of several chunks agree.

@@ -5,7 +5,7 @@
 // same for a motion and its mirror with the scene's contrast negated, and nearly the same for a
 // sideways step and a pan, ray focus needs the rays of one edge to cross at one depth: a mirrored
 // motion, a pan for a step, or a wrong translation scale (against the sweep's depth range)
-// defocus them (README, "Pose-free reconstruction").
+// defocus them (docs/reconstruction-log.md).
 
 #include "host/geometry/se3.hpp"
 #include "host/pipeline/event_depth.hpp"

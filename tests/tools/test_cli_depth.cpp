@@ -42,7 +42,7 @@ TEST(CliDepth, SweepsTheRoomToItsDepthAtTheGroundTruthPoses) {
   ASSERT_TRUE(std::regex_search(r.output, m, std::regex(R"(median relative error ([0-9.]+), ([0-9.]+)% within 10%)")))
       << r.output;
   // 0.3 s of the room's path is 27 cm of baseline at 2.6-5.1 m: a pixel of disparity is 6-12% of
-  // depth (README, "Depth from events": 7.7% measured).
+  // depth (docs/reconstruction-log.md: 7.7% measured).
   EXPECT_LT(std::stod(m[1]), 0.10) << r.output;
   EXPECT_GT(std::stod(m[2]), 45.0) << r.output;
   const host::Image depth = host::read_image(dir / "depth.exr");
@@ -82,7 +82,7 @@ TEST(CliDepth, FocusProfilePeaksAtTheTruthAndIsFlatWhereAStepLooksLikeAPan) {
   }
   // A sideways step with the pan that keeps a point at the range's harmonic-mean depth in place
   // moves the room's 2.6-5 m edges by a fraction of a pixel: the focus hardly sees it (measured:
-  // 0.08 against 0.41-0.43 for the step alone; README, "What ray focus can and cannot tell").
+  // 0.08 against 0.41-0.43 for the step alone; docs/reconstruction-log.md, "What ray focus can and cannot tell").
   auto largest = [](const std::vector<double>& v) {
     double m = 0;
     for (double x : v) m = std::max(m, std::abs(x));

@@ -412,7 +412,7 @@ TEST(CliRun, TrackingOracleBuildsTheMapAtTheTruthAndScoresEachChunk) {
 // init.event_depth with the oracle's knots (known before the initialisation): nothing optimised,
 // the Gaussians the sweep moved sit nearer the simulator's depth than the prior's samples did,
 // if not by much over the 0.15 s of the initial chunks (measured: median relative error 0.198
-// against 0.233; README: too coarse over three chunks to stand in for the depth oracle).
+// against 0.233; docs/reconstruction-log.md: too coarse over three chunks to stand in for the depth oracle).
 TEST(CliRun, EventDepthMovesTheInitialGaussiansTowardsTheTruth) {
   TempDir dir;
   const std::string common = " --preset tiny --quiet --set init.groundtruth_poses=true --set init.iterations=0"
