@@ -84,6 +84,25 @@ shared::LossTransform transform_push(const EventLossSettings& s) {
   return t;
 }
 
+// kappa of the blurred L2 term: 1 / sum(taps^2), the inverse of the 1D blur's energy gain, so that a
+// line one pixel wide and much longer than the window keeps its L2 when blurred.
+float blur_gain(const shared::LossTransform& t) {
+  double energy = 0.0;
+  for (float tap : t.taps) energy += double(tap) * tap;
+  return static_cast<float>(1.0 / energy);
+}
+
+// How the blurred channels carry SSIM's partials and the blurred L2's (loss_shared.h): backward
+// scales them by lambda, so the L2's must be pre-scaled by (1 - lambda) / lambda; at lambda = 0
+// SSIM's drop out and the scale is 1.
+struct BlurredChannels {
+  float ssim_partials, blurred_partials, backward_scale;
+};
+BlurredChannels blurred_channels(const EventLossSettings& s) {
+  if (s.lambda == 0.0f) return {0.0f, 1.0f, 1.0f};
+  return {1.0f, (1.0f - s.lambda) / s.lambda, s.lambda};
+}
+
 VkDeviceSize plane_bytes(uint32_t w, uint32_t h) { return VkDeviceSize{w} * h * sizeof(float); }
 
 constexpr VkDeviceSize result_bytes = sizeof(shared::LossResult);
@@ -98,6 +117,7 @@ void check_evaluation(const EventLossInputs& in, const EventLossOutputs& out, co
                       float gradient_weight, VkDeviceSize bytes, const engine::DeviceInfo& device) {
   check_finite(s.beta, "beta");
   check_finite(s.lambda, "lambda");
+  check_finite(s.blur_share, "blur_share");
   check_finite(s.alpha_threshold, "alpha_threshold");
   check_finite(s.log_epsilon, "log_epsilon");
   check_finite(gradient_weight, "gradient weight");
@@ -190,6 +210,7 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
   const Bound results = bind(out.results, result_bytes * (VkDeviceSize{slot} + 1), result_bytes);
   const uint32_t result_index = results.element + slot;
   const shared::LossTransform transform = transform_push(s);
+  const BlurredChannels channels = blurred_channels(s);
   const BufferRange pixel_scratch(pixels_), terms(terms_);
   const engine::Groups tiles{tiles_x_, tiles_y_, 1};
 
@@ -200,7 +221,8 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
     const uint32_t border = std::min(s.border, std::max(width_, height_));
     const shared::LossForwardPush push{width_,    height_,    tiles_x_,   border,        s.alpha_threshold,
                                        s.beta,    i0.element, i1.element, a0.element,    a1.element,
-                                       events.element, edges.element, transform};
+                                       events.element, edges.element, transform, s.blur_share,
+                                       blur_gain(transform), channels.ssim_partials, channels.blurred_partials};
     batch.dispatch(forward_,
                    {i0.range, i1.range, a0.range, a1.range, events.range, edges.range, pixel_scratch, terms}, push,
                    tiles);
@@ -215,7 +237,7 @@ void EventLoss::record(engine::CommandBatch& batch, const EventLossInputs& in, c
     const Bound g0 = bind(out.grad_intensity0, bytes, 4), g1 = bind(out.grad_intensity1, bytes, 4);
     const shared::LossBackwardPush push{width_,     height_,        s.lambda,   gradient_weight, result_index,
                                         i0.element, i1.element,     events.element, g0.element,  g1.element,
-                                        transform};
+                                        transform,  channels.backward_scale};
     batch.dispatch(backward_,
                    {terms, pixel_scratch, events.range, i0.range, i1.range, results.range, g0.range, g1.range}, push,
                    tiles);

@@ -6,7 +6,9 @@
 //
 //   E_hat = L(I1) - L(I0),  w = 1 + beta M,  Omega = pixels the mask counts,
 //   L_edge = (1 / |Omega|) sum_Omega w (E_hat - E)^2,  L_dssim = 1 - (1 / |Omega|) sum_Omega SSIM(E, E_hat),
-//   L = (1 - lambda) L_edge + lambda L_dssim.
+//   L = (1 - lambda) L_edge + lambda L_dssim;
+// with blur_share gamma > 0, L_edge = (1 / |Omega|) sum_Omega w ((1 - gamma) (E_hat - E)^2 +
+//   gamma kappa (G*E_hat - G*E)^2), G SSIM's 11 x 11 window and kappa = 1 / sum(taps^2).
 // SSIM uses the whole image (a masked pixel still enters its neighbours' 11 x 11 windows, and a NaN
 // there reaches their SSIM); a NaN at a masked pixel leaves L_edge finite. |Omega| = 0 gives zero
 // losses and zero gradients.
@@ -32,6 +34,9 @@ struct EventLossSettings {
   float log_epsilon = 1e-3f;   // Log only; the oracle's kLogEpsilon
   float beta = 1.0f;           // edge weight w = 1 + beta M: edge pixels count up to twice; 0: M unused
   float lambda = 0.2f;         // D-SSIM share, 3DGS's value; 0: L2 only, 1: D-SSIM only
+  // gamma: share of L_edge compared on the maps blurred by SSIM's window (sigma 1.5 px), kappa w
+  // (G*E_hat - G*E)^2 with kappa = 1 / sum(taps^2); 0: the sharp L2 only (the paper's).
+  float blur_share = 0.0f;
   uint32_t border = 0;         // pixels closer than this to an image side are not counted
   float alpha_threshold = 0;   // > 0: counted only where both renders' alpha exceeds it; <= 0: alphas unused
 };

@@ -112,6 +112,7 @@ struct LossConfig {
   LossLog log = LossLog::LinLog;
   uint32_t border = 20;          // pixels masked at the image border
   double alpha_threshold = 0.8;  // pixels with rendered alpha <= this are masked
+  double blur_share = 0.0;       // gamma: share of L_edge on the maps blurred by SSIM's window
   bool operator==(const LossConfig&) const = default;
 };
 

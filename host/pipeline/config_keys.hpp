@@ -138,6 +138,9 @@ void visit_config(C& c, V& v) {
            "L of the synthesised map: \"linlog\" (x ln(20)/20 below 20 on 0..255, ln x above) or \"log\"");
   v.integer("border", c.loss.border, {0, 1000}, "pixels masked at the image border (IncEventGS: 20)");
   v.real("alpha_threshold", c.loss.alpha_threshold, kUnit, "pixels whose rendered alpha is <= this are masked");
+  v.real("blur_share", c.loss.blur_share, kUnit,
+         "gamma: L_edge = (1 - gamma) w (E_hat - E)^2 + gamma kappa w (G*E_hat - G*E)^2, G SSIM's window "
+         "(sigma 1.5 px), kappa = 1 / sum(taps^2); 0: the paper's L2");
 
   v.section("tracking", "per-chunk pose tracking of the newest knot");
   v.integer("iterations", c.tracking.iterations, {0, kIters}, "iterations per chunk (IncEventGS: 201)");

@@ -433,6 +433,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   settings.loss.transform = config.loss.log == LossLog::Log ? IntensityTransform::Log : IntensityTransform::LinLog;
   settings.loss.beta = edge_weighted() ? float(config.loss.beta) : 0.0f;
   settings.loss.lambda = float(config.loss.lambda);
+  settings.loss.blur_share = float(config.loss.blur_share);
   settings.loss.border = config.loss.border;
   settings.loss.alpha_threshold = spec.tracking_mask ? float(config.loss.alpha_threshold) : 0.0f;
   settings.background = float(config.render.background);

@@ -1,6 +1,7 @@
 #version 460
 // One tile of the loss backward pass (loss_shared.h):
-//   dL/dE_hat = ((1 - lambda) t.x + lambda (G*t.y + 2 E_hat G*t.z + E G*t.w)) / |Omega|, t the terms,
+//   dL/dE_hat = ((1 - lambda) t.x + c (G*t.y + 2 E_hat G*t.z + E G*t.w)) / |Omega|, t the terms and
+//   c = LossBackwardPush::blurred_scale (lambda, or 1 at lambda = 0),
 //   dL/dI1 = weight dL/dE_hat L'(I1),  dL/dI0 = -weight dL/dE_hat L'(I0).
 // |Omega| comes from the result slot the finalize pass wrote, so no host round trip sits between
 // forward and backward; |Omega| = 0 writes zeros.
@@ -36,8 +37,8 @@ shared float s_rows_w[SPAN * LOSS_TILE];  // and of t.w
 void write_gradients(ivec2 q, vec3 blurred, float edge_term, float inv_pixels) {
   const uint p = uint(q.y) * pc.width + uint(q.x);
   const float d_edge = edge_term * inv_pixels;
-  const float d_dssim = (blurred.x + 2.0 * pixels[p].x * blurred.y + events[pc.events + p] * blurred.z) * inv_pixels;
-  const float d_events_hat = pc.weight * ((1.0 - pc.lambda) * d_edge + pc.lambda * d_dssim);
+  const float d_blurred = (blurred.x + 2.0 * pixels[p].x * blurred.y + events[pc.events + p] * blurred.z) * inv_pixels;
+  const float d_events_hat = pc.weight * ((1.0 - pc.lambda) * d_edge + pc.blurred_scale * d_blurred);
   grad1[pc.grad1 + p] = d_events_hat * log_intensity_derivative(intensity1[pc.intensity1 + p], pc.transform);
   grad0[pc.grad0 + p] = -d_events_hat * log_intensity_derivative(intensity0[pc.intensity0 + p], pc.transform);
 }

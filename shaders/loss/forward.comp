@@ -72,16 +72,28 @@ void pixel(ivec2 q, vec4 blurred, float blurred_ab, vec2 centre, inout float edg
   const float ds_dsbb = -ssim / b2;
   const float ds_dsab = 2.0 * a1 / denominator;
 
-  // Selects, not products with m, keep a masked pixel's NaN out of the L2 term; the SSIM
+  // Selects, not products with m, keep a masked pixel's NaN out of the L2 terms; the SSIM
   // partials are products, as in the oracle, so a NaN there reaches the neighbours' gradients.
+  // The blurred L2 term reads the same blurred means as SSIM (mu_b - mu_a = G*(E_hat - E)); it is
+  // skipped outright at gamma = 0 so that a NaN within 5 px of a counted pixel leaves L_edge finite.
   const float weight = pc.beta == 0.0 ? 1.0 : 1.0 + pc.beta * edges[pc.edges + p];
   const float diff = b - a;
-  edge_sum += keep ? weight * diff * diff : 0.0;
+  const float sharp = 1.0 - pc.blur_share;
+  float edge = weight * diff * diff * sharp;
+  float d_blurred = 0.0;
+  if (pc.blur_share > 0.0) {
+    const float blurred_diff = mu_b - mu_a;
+    edge += pc.blur_share * pc.blur_gain * weight * blurred_diff * blurred_diff;
+    d_blurred = keep ? 2.0 * pc.blur_share * pc.blur_gain * weight * blurred_diff : 0.0;
+  }
+  edge_sum += keep ? edge : 0.0;
   dssim_sum += keep ? 1.0 - ssim : 0.0;
   pixel_sum += keep ? 1u : 0u;
 
   pixels[p] = vec2(b, m);
-  terms[p] = vec4(keep ? 2.0 * weight * diff : 0.0, -m * ds_dmu, -m * ds_dsbb, -m * ds_dsab);
+  const float s = pc.ssim_partials;
+  terms[p] = vec4(keep ? 2.0 * weight * diff * sharp : 0.0, s * (-m * ds_dmu) + pc.blurred_partials * d_blurred,
+                  s * (-m * ds_dsbb), s * (-m * ds_dsab));
 }
 
 void main() {

@@ -2,15 +2,17 @@
 #define E2EGS_SHADERS_LOSS_LOSS_SHARED_H
 // Event synthesis and the E2EGS loss with its backward pass, in the conventions of the CPU oracle
 // tests/reference/loss_reference.hpp (lin-log / log transforms, edge-weighted L2 with
-// w = 1 + beta M, 11 x 11 Gaussian SSIM with zero padding, |Omega| normalisation).
+// w = 1 + beta M, optionally a share of it on the maps blurred by SSIM's window, 11 x 11 Gaussian
+// SSIM with zero padding, |Omega| normalisation).
 //
 // Three kernels per evaluation, each over LOSS_TILE x LOSS_TILE pixel tiles:
 //   forward   E_hat = L(I1) - L(I0) (recomputed on the tile's 5 px halo), mask, the five
-//             statistics blurred separably in shared memory, per-pixel SSIM and its partials;
+//             statistics blurred separably in shared memory, per-pixel SSIM and its partials
+//             (and the blurred L2's, from the same blurred means);
 //             writes the pixel and term scratch and one partial sum per tile
 //   finalize  one workgroup sums the tile partials in a fixed order into one LossResult slot:
 //             deterministic, no float atomics, |Omega| an exact integer count
-//   backward  blurs the three SSIM partial planes (the zero-padded symmetric blur is its own
+//   backward  blurs the three SSIM (+ blurred L2) partial planes (the zero-padded symmetric blur is its own
 //             adjoint), adds the L2 term, divides by |Omega| read from the result slot, and
 //             writes dL/dI0, dL/dI1 through L'
 //
@@ -42,9 +44,12 @@
 
 // Scratch, row-major per pixel:
 //   pixels: vec2 (E_hat, m), m = 1.0 where the pixel counts, 0.0 where not
-//   terms:  vec4 (m 2 w (E_hat - E), -m dS/dmu_b, -m dS/ds_bb, -m dS/ds_ab), |Omega| not yet
-//           divided out; then one vec4 per tile (sum of m w (E_hat - E)^2, sum of m (1 - SSIM),
-//           sum of m, 0), the count exact in float since a tile holds LOSS_WORKGROUP_SIZE pixels
+//   terms:  vec4 (m 2 (1 - gamma) w (E_hat - E) (not blurred in backward), then three channels
+//           blurred in backward: -m dS/dmu_b, -m dS/ds_bb, -m dS/ds_ab, scaled and with the
+//           blurred L2's m 2 gamma kappa w (G*E_hat - G*E) added to the first (LossForwardPush),
+//           |Omega| not yet divided out; then one vec4 per tile (sum of m w ((1 - gamma) (E_hat - E)^2
+//           + gamma kappa (G*E_hat - G*E)^2), sum of m (1 - SSIM), sum of m, 0), the count exact in
+//           float since a tile holds LOSS_WORKGROUP_SIZE pixels
 #define LOSS_PIXEL_COMPONENTS 2
 #define LOSS_TERM_COMPONENTS 4
 
@@ -89,6 +94,13 @@ struct LossForwardPush {
   // Element offsets within the bound ranges (see the top of this file).
   uint intensity0, intensity1, alpha0, alpha1, events, edges;
   LossTransform transform;
+  // The blurred L2 share (gamma, EventLossSettings::blur_share) and its kappa = 1 / sum(taps^2).
+  float blur_share, blur_gain;
+  // The blurred channels t.y, t.z, t.w hold ssim_partials * (SSIM's partials) + blurred_partials *
+  // (the blurred L2's); backward multiplies them by LossBackwardPush::blurred_scale. lambda > 0:
+  // 1, (1 - lambda) / lambda and lambda, so that gamma = 0 gives the plain loss bit for bit;
+  // lambda = 0: 0, 1 and 1.
+  float ssim_partials, blurred_partials;
 };
 
 struct LossBackwardPush {
@@ -98,6 +110,7 @@ struct LossBackwardPush {
   uint slot;     // LossResult whose |Omega| normalises the gradients
   uint intensity0, intensity1, events, grad0, grad1;  // element offsets
   LossTransform transform;
+  float blurred_scale;  // of the blurred channels (LossForwardPush::ssim_partials)
 };
 
 struct LossFinalizePush {
@@ -117,11 +130,13 @@ struct LossResult {
 SHARED_END
 SHARED_CHECK_SIZE(LossTransform, 56);
 SHARED_CHECK_OFFSET(LossTransform, taps, 12);
-SHARED_CHECK_SIZE(LossForwardPush, 104);
+SHARED_CHECK_SIZE(LossForwardPush, 120);
 SHARED_CHECK_OFFSET(LossForwardPush, intensity0, 24);
 SHARED_CHECK_OFFSET(LossForwardPush, transform, 48);
-SHARED_CHECK_SIZE(LossBackwardPush, 96);
+SHARED_CHECK_OFFSET(LossForwardPush, blur_share, 104);
+SHARED_CHECK_SIZE(LossBackwardPush, 100);
 SHARED_CHECK_OFFSET(LossBackwardPush, transform, 40);
+SHARED_CHECK_OFFSET(LossBackwardPush, blurred_scale, 96);
 SHARED_CHECK_SIZE(LossFinalizePush, 16);
 SHARED_CHECK_SIZE(LossResult, 16);
 SHARED_CHECK_OFFSET(LossResult, pixels, 12);

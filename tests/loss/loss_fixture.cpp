@@ -147,7 +147,7 @@ LossExpected expected_event_loss(const LossPlanes& p, const host::EventLossSetti
       e.mask(y, x) = inside && opaque ? 1.0 : 0.0;
     }
   const Image edges = s.beta == 0.0f ? Image::Zero(h, w) : to_image(p.edges, w, h);
-  e.loss = reference::event_loss(e.events_hat, to_image(p.events, w, h), edges, e.mask, s.beta, s.lambda);
+  e.loss = reference::event_loss(e.events_hat, to_image(p.events, w, h), edges, e.mask, s.beta, s.lambda, s.blur_share);
   const reference::EventGradients g = reference::synthesize_events_backward(i0, i1, mode, e.loss.d_total);
   e.grad0 = gradient_weight * g.intensity0;
   e.grad1 = gradient_weight * g.intensity1;

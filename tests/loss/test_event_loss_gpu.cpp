@@ -95,6 +95,7 @@ struct LossCase {
   float beta, lambda;
   uint32_t border;
   float alpha_threshold;
+  float blur_share;
 };
 
 void PrintTo(const LossCase& c, std::ostream* os) { *os << c.name; }
@@ -117,6 +118,7 @@ TEST_P(EventLossGpuCases, MatchesReference) {
   s.lambda = c.lambda;
   s.border = c.border;
   s.alpha_threshold = c.alpha_threshold;
+  s.blur_share = c.blur_share;
   const float weight = 0.25f;
   const LossRun gpu = run(planes, s, weight);
   expect_matches_reference(planes, s, weight, gpu);
@@ -129,19 +131,24 @@ TEST_P(EventLossGpuCases, MatchesReference) {
 INSTANTIATE_TEST_SUITE_P(
     EventLossGpuInputs, EventLossGpuCases,
     ::testing::Values(
-        LossCase{"13x9_linlog_beta0_lambda0", 13, 9, 1, IntensityTransform::LinLog, 0.0f, 0.0f, 0, 0.0f},
-        LossCase{"13x9_log_beta1_lambda1_border2", 13, 9, 2, IntensityTransform::Log, 1.0f, 1.0f, 2, 0.0f},
-        LossCase{"1x1_linlog", 1, 1, 3, IntensityTransform::LinLog, 0.5f, 0.5f, 0, 0.0f},
-        LossCase{"31x1_log_alpha", 31, 1, 4, IntensityTransform::Log, 0.5f, 0.5f, 0, 0.2f},
-        LossCase{"17x33_linlog_beta1_lambda0_border3", 17, 33, 5, IntensityTransform::LinLog, 1.0f, 0.0f, 3, 0.0f},
-        LossCase{"64x48_linlog_beta05_lambda05_alpha", 64, 48, 6, IntensityTransform::LinLog, 0.5f, 0.5f, 0, 0.3f},
-        LossCase{"64x48_log_beta1_lambda05_border_alpha", 64, 48, 7, IntensityTransform::Log, 1.0f, 0.5f, 3, 0.2f},
-        LossCase{"64x48_linlog_beta0_lambda1", 64, 48, 8, IntensityTransform::LinLog, 0.0f, 1.0f, 0, 0.0f},
+        LossCase{"13x9_linlog_beta0_lambda0", 13, 9, 1, IntensityTransform::LinLog, 0.0f, 0.0f, 0, 0.0f, 0.0f},
+        LossCase{"13x9_log_beta1_lambda1_border2", 13, 9, 2, IntensityTransform::Log, 1.0f, 1.0f, 2, 0.0f, 0.0f},
+        LossCase{"1x1_linlog", 1, 1, 3, IntensityTransform::LinLog, 0.5f, 0.5f, 0, 0.0f, 0.0f},
+        LossCase{"31x1_log_alpha", 31, 1, 4, IntensityTransform::Log, 0.5f, 0.5f, 0, 0.2f, 0.0f},
+        LossCase{"17x33_linlog_beta1_lambda0_border3", 17, 33, 5, IntensityTransform::LinLog, 1.0f, 0.0f, 3, 0.0f, 0.0f},
+        LossCase{"64x48_linlog_beta05_lambda05_alpha", 64, 48, 6, IntensityTransform::LinLog, 0.5f, 0.5f, 0, 0.3f, 0.0f},
+        LossCase{"64x48_log_beta1_lambda05_border_alpha", 64, 48, 7, IntensityTransform::Log, 1.0f, 0.5f, 3, 0.2f, 0.0f},
+        LossCase{"64x48_linlog_beta0_lambda1", 64, 48, 8, IntensityTransform::LinLog, 0.0f, 1.0f, 0, 0.0f, 0.0f},
         LossCase{"346x260_linlog_beta05_lambda02_border_alpha", 346, 260, 9, IntensityTransform::LinLog, 0.5f, 0.2f,
-                 4, 0.1f},
-        LossCase{"346x260_log_beta0_lambda1", 346, 260, 10, IntensityTransform::Log, 0.0f, 1.0f, 0, 0.0f},
+                 4, 0.1f, 0.0f},
+        LossCase{"346x260_log_beta0_lambda1", 346, 260, 10, IntensityTransform::Log, 0.0f, 1.0f, 0, 0.0f, 0.0f},
         LossCase{"346x260_linlog_beta1_lambda0_seed11", 346, 260, 11, IntensityTransform::LinLog, 1.0f, 0.0f, 1,
-                 0.0f}),
+                 0.0f, 0.0f},
+        LossCase{"13x9_linlog_beta1_lambda0_blur1", 13, 9, 12, IntensityTransform::LinLog, 1.0f, 0.0f, 0, 0.0f, 1.0f},
+        LossCase{"64x48_log_beta05_lambda05_border_alpha_blur05", 64, 48, 13, IntensityTransform::Log, 0.5f, 0.5f, 3,
+                 0.2f, 0.5f},
+        LossCase{"346x260_linlog_beta1_lambda03_border_alpha_blur07", 346, 260, 14, IntensityTransform::LinLog, 1.0f,
+                 0.3f, 20, 0.8f, 0.7f}),
     [](const ::testing::TestParamInfo<LossCase>& param_info) { return param_info.param.name; });
 
 // Intensities on both sides of the knee: the float branch decision must equal the exact one, or
@@ -371,6 +378,9 @@ TEST_F(EventLossGpu, RejectsBadInputs) {
   EventLossSettings bad = s;
   bad.lambda = kNaN;
   rejects(good, good_out, bad, 0, 1.0f, "NaN lambda");
+  bad = s;
+  bad.blur_share = kNaN;
+  rejects(good, good_out, bad, 0, 1.0f, "NaN blur_share");
   rejects(good, good_out, s, 0, std::numeric_limits<float>::infinity(), "infinite weight");
   EXPECT_THROW(host::EventLoss(context(), pipelines(), 0, 5), std::invalid_argument);
 }

@@ -85,7 +85,7 @@ SsimTerms ssim_terms(const Image& a, const Image& b) {
 Image ssim_map(const Image& a, const Image& b) { return ssim_terms(a, b).ssim; }
 
 LossResult event_loss(const Image& events_hat, const Image& events, const Image& edges, const Image& mask,
-                      double beta, double lambda) {
+                      double beta, double lambda, double blur_share) {
   const Eigen::Index H = events_hat.rows(), W = events_hat.cols();
   const Image m = mask.size() == 0 ? Image::Ones(H, W) : mask;
   LossResult r;
@@ -101,6 +101,14 @@ LossResult event_loss(const Image& events_hat, const Image& events, const Image&
   const Image weight = keep.select(m * (1.0 + beta * edges), 0.0);
   r.edge = (weight * diff * diff).sum() / r.pixels;
   r.d_edge = 2.0 * weight * diff / r.pixels;
+  if (blur_share > 0.0) {
+    // gamma kappa w (G*(E_hat - E))^2: the blur is its own adjoint, so its gradient is
+    // G*(2 gamma kappa w G*(E_hat - E)). Masked pixels still enter their neighbours' blurs.
+    const double kappa = 1.0 / ssim_window().squaredNorm();
+    const Image blurred_diff = keep.select(blur(events_hat - events), 0.0);
+    r.edge = (1.0 - blur_share) * r.edge + blur_share * kappa * (weight * blurred_diff * blurred_diff).sum() / r.pixels;
+    r.d_edge = (1.0 - blur_share) * r.d_edge + blur(2.0 * blur_share * kappa * weight * blurred_diff) / r.pixels;
+  }
 
   // SSIM(E, E_hat) with a = E (fixed), b = E_hat. Holding the raw blurs s_bb = G*(b^2) and
   // s_ab = G*(ab) fixed, var_b = s_bb - mu_b^2 and cov = s_ab - mu_a mu_b give

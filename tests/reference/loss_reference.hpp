@@ -14,6 +14,9 @@
 //   still enter their unmasked neighbours' windows; only their own SSIM terms are dropped (and a
 //   NaN at a masked pixel leaves L_edge finite, but reaches SSIM within 5 px).
 //   L_dssim = 1 - (1 / |Omega|) sum_x m SSIM(x),  L = (1 - lambda) L_edge + lambda L_dssim.
+//   With blur_share gamma > 0, L_edge = (1 / |Omega|) sum_x m w ((1 - gamma) (E_hat - E)^2 +
+//   gamma kappa (G*(E_hat - E))^2), G the SSIM window's blur (the whole image, zero padding) and
+//   kappa = 1 / sum of the 1D taps squared.
 //   With |Omega| = 0 every term is 0 and so is every gradient.
 // Backward: SSIM's statistics are blurs, and the zero-padded blur with a symmetric kernel is its
 // own adjoint, so dL/dE_hat is three blurs of per-pixel partial derivatives (FACTS section 6).
@@ -58,6 +61,6 @@ struct LossResult {
 
 // `mask` may be empty (every pixel counts).
 LossResult event_loss(const Image& events_hat, const Image& events, const Image& edges, const Image& mask,
-                      double beta, double lambda);
+                      double beta, double lambda, double blur_share = 0.0);
 
 }  // namespace e2egs::reference

@@ -73,6 +73,38 @@ TEST(LossReference, EdgeTermIsTheMeanSquaredErrorWhenBetaIsZero) {
   EXPECT_NEAR(dssim.dssim, 1.0 - reference::ssim_map(e, e_hat).mean(), 1e-15);
 }
 
+// The blurred share compares G*E_hat with G*E: a difference that is constant near a counted pixel
+// counts kappa times over, a one-pixel line (E_hat - E = c on a column, far from the image's
+// sides) about c^2 as in the sharp term, and a difference the blur averages away counts almost
+// nothing.
+TEST(LossReference, BlurredShareComparesTheBlurredMaps) {
+  const int H = 40, W = 40;
+  const double kappa = 1.0 / reference::ssim_window().squaredNorm();
+  Image centre = Image::Zero(H, W);
+  centre(20, 20) = 1.0;  // only this pixel counts
+  const Image e = Image::Zero(H, W), no_edges = Image::Zero(H, W);
+  const auto constant = reference::event_loss(Image::Constant(H, W, 0.5), e, no_edges, centre, 0.0, 0.0, 1.0);
+  EXPECT_NEAR(constant.edge, kappa * 0.25, 1e-12);
+  Image line = Image::Zero(H, W);
+  line.col(20).setConstant(0.5);
+  const auto on_line = reference::event_loss(line, e, no_edges, centre, 0.0, 0.0, 1.0);
+  Image row = Image::Zero(H, W);
+  row.row(20).setOnes();  // every pixel of row 20 counts: the line's energy across it
+  const auto across = reference::event_loss(line, e, no_edges, row, 0.0, 0.0, 1.0);
+  EXPECT_NEAR(across.edge * W, 0.25, 1e-9) << "a line's blurred L2, summed across it, is its sharp one";
+  EXPECT_LT(on_line.edge, constant.edge);
+  Image checker = Image::Zero(H, W);
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) checker(j, i) = (i + j) % 2 == 0 ? 0.5 : -0.5;
+  const auto fine = reference::event_loss(checker, e, no_edges, centre, 0.0, 0.0, 1.0);
+  const auto sharp = reference::event_loss(checker, e, no_edges, centre, 0.0, 0.0, 0.0);
+  EXPECT_NEAR(sharp.edge, 0.25, 1e-15);
+  EXPECT_LT(fine.edge, 1e-3 * sharp.edge);
+  // gamma mixes the two.
+  const auto half = reference::event_loss(checker, e, no_edges, centre, 0.0, 0.0, 0.5);
+  EXPECT_NEAR(half.edge, 0.5 * sharp.edge + 0.5 * fine.edge, 1e-15);
+}
+
 // Masked pixels drop out of both sums and of |Omega|; their values still enter the SSIM windows
 // of unmasked neighbours, so only a pixel more than 5 px from every unmasked one is fully inert.
 TEST(LossReference, MaskedPixelsContributeNothing) {
@@ -105,13 +137,13 @@ TEST(LossReference, EveryTermMatchesFiniteDifferences) {
     const Image e = random_image(rng, H, W, -0.6, 0.6), edges = random_image(rng, H, W, 0.0, 1.0);
     const Image mask = seed == 0 ? Image() : random_mask(rng, H, W);
     Image e_hat = random_image(rng, H, W, -0.6, 0.6);
-    const double beta = 2.0, lambda = 0.3;
-    const auto r = reference::event_loss(e_hat, e, edges, mask, beta, lambda);
+    const double beta = 2.0, lambda = 0.3, blur_share = seed == 2 ? 0.6 : 0.0;
+    const auto r = reference::event_loss(e_hat, e, edges, mask, beta, lambda, blur_share);
     for (int j = 0; j < H; ++j) {
       for (int i = 0; i < W; ++i) {
         const std::string at = "seed " + std::to_string(seed) + " pixel " + std::to_string(i) + "," + std::to_string(j);
         const auto term = [&](double reference::LossResult::*field) {
-          return [&, field] { return reference::event_loss(e_hat, e, edges, mask, beta, lambda).*field; };
+          return [&, field] { return reference::event_loss(e_hat, e, edges, mask, beta, lambda, blur_share).*field; };
         };
         expect_derivative(r.d_edge(j, i), central_difference(term(&reference::LossResult::edge), e_hat(j, i)), {},
                           at + " edge");
