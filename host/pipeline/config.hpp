@@ -168,6 +168,9 @@ struct MappingConfig {
   // The smoothness prior's stiffness along the knot motions that move the image centre (at the
   // scene's median depth) times this; 1: the same in every direction (motion_priors.hpp).
   double smoothing_flow_stiffness = 1.0;
+  // The smoothness prior's translation stiffness across the direction of travel times this; 1:
+  // the same in every direction (motion_priors.hpp).
+  double smoothing_cross_stiffness = 1.0;
   bool operator==(const MappingConfig&) const = default;
 };
 

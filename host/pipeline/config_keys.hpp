@@ -203,6 +203,10 @@ void visit_config(C& c, V& v) {
          "the smoothness prior's stiffness along the two knot motions that move the image centre (rho_x / d + "
          "theta_y, rho_y / d - theta_x at the scene's median depth d) times this; the parallax combinations and the "
          "other axes keep theirs; 1: the same in every direction, 0: those flows free");
+  v.real("smoothing_cross_stiffness", c.mapping.smoothing_cross_stiffness, {0, 1e6},
+         "the smoothness prior's translation stiffness across the knot's direction of travel (its neighbours' step "
+         "in the camera frame) times this, so that below 1 it holds the speed more than the heading; 1: the same in "
+         "every direction");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

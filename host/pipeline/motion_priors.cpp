@@ -32,12 +32,25 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
 }
 
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
-                                                               size_t last_knot, const Matrix6d& precision) {
+                                                               size_t last_knot, const Matrix6d& precision,
+                                                               double cross_stiffness) {
+  if (!(std::isfinite(cross_stiffness) && cross_stiffness >= 0))
+    throw std::invalid_argument(fmt::format("smoothness prior: cross stiffness {}", cross_stiffness));
   std::vector<TrainingStepSettings::PosePrior> priors;
   for (size_t k = std::max<size_t>(1, first_knot); k <= last_knot && k + 1 < trajectory.size(); ++k) {
     const double tau =
         (trajectory.time(k) - trajectory.time(k - 1)) / (trajectory.time(k + 1) - trajectory.time(k - 1));
-    priors.push_back({k, segment_pose(trajectory.knot(k - 1), trajectory.knot(k + 1), tau), precision});
+    Matrix6d knot_precision = precision;
+    const Eigen::Vector3d step =
+        (trajectory.knot(k + 1) * trajectory.knot(k - 1).inverse(Eigen::Isometry)).translation();
+    if (cross_stiffness != 1.0 && step.norm() > 1e-12) {
+      const Eigen::Vector3d d = step.normalized();
+      const Eigen::Matrix3d along = d * d.transpose();
+      Matrix6d A = Matrix6d::Identity();
+      A.topLeftCorner<3, 3>() = along + std::sqrt(cross_stiffness) * (Eigen::Matrix3d::Identity() - along);
+      knot_precision = A * precision * A;
+    }
+    priors.push_back({k, segment_pose(trajectory.knot(k - 1), trajectory.knot(k + 1), tau), knot_precision});
   }
   return priors;
 }

@@ -32,7 +32,13 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
 // k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller
 // rebuilds them each step; within a step the means are constants (the neighbours are not pulled
 // by them), so this is an iterative smoother, not the gradient of a second-difference energy.
+// cross_stiffness scales the translation's stiffness across the neighbours' step (d, the translation
+// of T_{k+1} T_{k-1}^-1 in the camera frame: the direction of travel), so that below 1 the prior
+// holds the speed more than the heading: P_k = A P A with A = diag(d d^T + sqrt(c) (I - d d^T), I).
+// 1 (or a step shorter than 1e-12) gives `precision` itself. Throws std::invalid_argument unless
+// cross_stiffness is finite and >= 0.
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
-                                                               size_t last_knot, const Matrix6d& precision);
+                                                               size_t last_knot, const Matrix6d& precision,
+                                                               double cross_stiffness = 1.0);
 
 }  // namespace e2egs::host::pipeline

@@ -532,7 +532,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       break;
     }
     if (smoothing)
-      settings.pose_priors = smoothness_priors(trajectory, settings.first_knot, settings.last_knot, smoothing_precision);
+      settings.pose_priors = smoothness_priors(trajectory, settings.first_knot, settings.last_knot, smoothing_precision,
+                                               config.mapping.smoothing_cross_stiffness);
     const auto batch = windows.accumulate(sampled, edge_ranges);
     const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
     last_window_index = static_cast<uint32_t>(sampled.size() - 1);

@@ -144,6 +144,37 @@ TEST(MotionPriors, SmoothnessMeanIsTheNeighboursGeodesic) {
   }
 }
 
+// Below 1 the cross stiffness loosens the translation across the direction of travel (the
+// neighbours' step in the camera frame) and keeps it along it; rotations keep theirs.
+TEST(MotionPriors, SmoothnessCrossStiffnessLoosensOnlyTheHeading) {
+  const KnotTrajectory trajectory = constant_velocity({0.0, 0.1, 0.2, 0.3});
+  const Matrix6d precision = motion_prior_precision(1.0, 0.01, 0.2);
+  const auto same = smoothness_priors(trajectory, 1, 2, precision, 1.0);
+  ASSERT_EQ(same.size(), 2u);
+  for (const auto& p : same) EXPECT_EQ(p.precision, precision) << "1 is the plain prior, bit for bit";
+
+  const double c = 0.25;
+  const auto loose = smoothness_priors(trajectory, 1, 2, precision, c);
+  ASSERT_EQ(loose.size(), 2u);
+  for (const auto& p : loose) {
+    const Eigen::Vector3d d =
+        (trajectory.knot(p.knot + 1) * trajectory.knot(p.knot - 1).inverse(Eigen::Isometry)).translation().normalized();
+    const Eigen::Vector3d across = d.unitOrthogonal(), other = d.cross(across);
+    const double stiff = precision(0, 0);
+    const Eigen::Matrix3d T = p.precision.topLeftCorner<3, 3>();
+    EXPECT_NEAR(d.dot(T * d), stiff, 1e-9 * stiff) << "knot " << p.knot << ": the speed as stiff as before";
+    EXPECT_NEAR(across.dot(T * across), c * stiff, 1e-9 * stiff);
+    EXPECT_NEAR(other.dot(T * other), c * stiff, 1e-9 * stiff);
+    EXPECT_NEAR(d.dot(T * across), 0.0, 1e-9 * stiff);
+    const Eigen::Matrix3d rotation = p.precision.bottomRightCorner<3, 3>(), before = precision.bottomRightCorner<3, 3>();
+    EXPECT_EQ(rotation, before);
+    const Eigen::Matrix3d coupling = p.precision.topRightCorner<3, 3>();
+    EXPECT_TRUE(coupling.isZero(0.0));
+  }
+  EXPECT_THROW(smoothness_priors(trajectory, 1, 2, precision, -0.1), std::invalid_argument);
+  EXPECT_THROW(smoothness_priors(trajectory, 1, 2, precision, std::nan("")), std::invalid_argument);
+}
+
 TEST(MotionPriors, SmoothnessSkipsKnotsWithoutTwoNeighbours) {
   const KnotTrajectory trajectory = constant_velocity({0.0, 0.1, 0.2});
   EXPECT_TRUE(smoothness_priors(trajectory, 0, 0, Matrix6d::Identity()).empty());
