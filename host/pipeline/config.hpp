@@ -171,6 +171,15 @@ struct MappingConfig {
   // The smoothness prior's translation stiffness across the direction of travel times this; 1:
   // the same in every direction (motion_priors.hpp).
   double smoothing_cross_stiffness = 1.0;
+  // The final bundle adjustment's smoothness weight is smoothing_weight times this: its windows
+  // span the whole path, so the events may hold a shape the local windows could not.
+  double final_smoothing_scale = 1.0;
+  // Knots either side that set the smoothness prior's mean, for the translation across the
+  // direction of travel (heading), along it (speed) and the rotation: 1 the neighbours' geodesic
+  // (constant velocity), 2 the cubic through two either side (motion_priors.hpp).
+  uint32_t smoothing_heading_reach = 1;
+  uint32_t smoothing_speed_reach = 1;
+  uint32_t smoothing_rotation_reach = 1;
   bool operator==(const MappingConfig&) const = default;
 };
 

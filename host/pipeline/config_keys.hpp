@@ -207,6 +207,16 @@ void visit_config(C& c, V& v) {
          "the smoothness prior's translation stiffness across the knot's direction of travel (its neighbours' step "
          "in the camera frame) times this, so that below 1 it holds the speed more than the heading; 1: the same in "
          "every direction");
+  v.real("final_smoothing_scale", c.mapping.final_smoothing_scale, {0, 1e6},
+         "the final bundle adjustment's smoothness prior weight is smoothing_weight times this; 1: as in the local "
+         "ones, 0: off there");
+  v.integer("smoothing_heading_reach", c.mapping.smoothing_heading_reach, {1, 2},
+            "knots either side that set the smoothness prior's mean for the translation across the direction of "
+            "travel: 1 the geodesic between the neighbours (zero at constant velocity), 2 the cubic in time through "
+            "two either side (zero at constant acceleration; a quadratic at the path's ends)");
+  v.integer("smoothing_speed_reach", c.mapping.smoothing_speed_reach, {1, 2},
+            "the same for the translation along the direction of travel (the speed)");
+  v.integer("smoothing_rotation_reach", c.mapping.smoothing_rotation_reach, {1, 2}, "the same for the rotation");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -85,6 +85,12 @@ event_depth_chunks = 12
 # against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%) on the
 # tiny rooms, and lose on the 346x260 office at 0.1 s chunks (15% against 10.7%; docs/reconstruction-log.md).
 smoothing_weight = 1.0
+# The prior decides the path where the event loss is flat: from the true poses, on a map built at
+# them, the final adjustment under the neighbours' geodesic drifts 2.2% of the path off the truth
+# (0.2% without the prior). A cubic mean for the translation across the direction of travel
+# (speed and rotation still at constant velocity, which hold the scale) halves that to 1.2%; 1.5 s,
+# seeds 1-5: ATE SE(3) mean 2.03% against 2.22%, Sim(3) 1.94% against 2.12% (docs/reconstruction-log.md).
+smoothing_heading_reach = 2
 
 [lr]
 # IncEventGS's pose rate, for the initialisation and bundle adjustment under the smoothness prior.

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "host/geometry/se3.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -31,11 +33,37 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
   return S.asDiagonal() * whitened * S.asDiagonal();
 }
 
+namespace {
+
+// The mean of knot k's prior at reach 2: the cubic (quadratic at a path end) through the knots up
+// to two either side, in the tangent space at knot k - 1 (Lagrange weights in time), so that a
+// trajectory whose twist is a cubic in time, a constant acceleration among them, is left where it is.
+Eigen::Isometry3d polynomial_mean(const KnotTrajectory& trajectory, size_t k) {
+  std::vector<size_t> neighbours;
+  for (size_t j = k >= 2 ? k - 2 : 0; j <= k + 2 && j < trajectory.size(); ++j)
+    if (j != k) neighbours.push_back(j);
+  const Eigen::Isometry3d base = trajectory.knot(k - 1);
+  const Eigen::Isometry3d base_inverse = base.inverse(Eigen::Isometry);
+  Vector6d xi = Vector6d::Zero();
+  for (size_t j : neighbours) {
+    double weight = 1.0;
+    for (size_t m : neighbours)
+      if (m != j)
+        weight *= (trajectory.time(k) - trajectory.time(m)) / (trajectory.time(j) - trajectory.time(m));
+    if (j != k - 1) xi += weight * se3_log(trajectory.knot(j) * base_inverse);
+  }
+  return se3_exp(xi) * base;
+}
+
+}  // namespace
+
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
                                                                size_t last_knot, const Matrix6d& precision,
-                                                               double cross_stiffness) {
+                                                               double cross_stiffness, const SmoothingReach& reach) {
   if (!(std::isfinite(cross_stiffness) && cross_stiffness >= 0))
     throw std::invalid_argument(fmt::format("smoothness prior: cross stiffness {}", cross_stiffness));
+  for (uint32_t r : {reach.heading, reach.speed, reach.rotation})
+    if (r != 1 && r != 2) throw std::invalid_argument(fmt::format("smoothness prior: reach {}", r));
   std::vector<TrainingStepSettings::PosePrior> priors;
   for (size_t k = std::max<size_t>(1, first_knot); k <= last_knot && k + 1 < trajectory.size(); ++k) {
     const double tau =
@@ -43,14 +71,35 @@ std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTraject
     Matrix6d knot_precision = precision;
     const Eigen::Vector3d step =
         (trajectory.knot(k + 1) * trajectory.knot(k - 1).inverse(Eigen::Isometry)).translation();
-    if (cross_stiffness != 1.0 && step.norm() > 1e-12) {
-      const Eigen::Vector3d d = step.normalized();
-      const Eigen::Matrix3d along = d * d.transpose();
+    const bool moving = step.norm() > 1e-12;
+    const Eigen::Vector3d d = moving ? step.normalized() : Eigen::Vector3d::Zero();
+    const Eigen::Matrix3d along = d * d.transpose();
+    if (cross_stiffness != 1.0 && moving) {
       Matrix6d A = Matrix6d::Identity();
       A.topLeftCorner<3, 3>() = along + std::sqrt(cross_stiffness) * (Eigen::Matrix3d::Identity() - along);
       knot_precision = A * precision * A;
     }
-    priors.push_back({k, segment_pose(trajectory.knot(k - 1), trajectory.knot(k + 1), tau), knot_precision});
+    // Reach 2 needs a second knot on at least one side; else the geodesic is all there is.
+    const bool wider = k >= 2 || k + 2 < trajectory.size();
+    auto mean_at = [&](uint32_t r) {
+      return r == 2 && wider ? polynomial_mean(trajectory, k)
+                             : segment_pose(trajectory.knot(k - 1), trajectory.knot(k + 1), tau);
+    };
+    const bool uniform = reach.speed == reach.heading || !moving;
+    if (uniform && reach.rotation == reach.heading) {
+      priors.push_back({k, mean_at(reach.heading), knot_precision});
+      continue;
+    }
+    // The parts a reach holds: the speed (translation along d), the heading (across d; all of the
+    // translation when the neighbours do not move), the rotation.
+    for (uint32_t r : {1u, 2u}) {
+      Matrix6d part = Matrix6d::Zero();
+      if (reach.speed == r && !uniform) part.topLeftCorner<3, 3>() += along;
+      if (reach.heading == r) part.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() - (uniform ? Eigen::Matrix3d::Zero() : along);
+      if (reach.rotation == r) part.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
+      if (part.isZero(0.0)) continue;
+      priors.push_back({k, mean_at(r), part * knot_precision * part});
+    }
   }
   return priors;
 }

@@ -37,8 +37,24 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
 // holds the speed more than the heading: P_k = A P A with A = diag(d d^T + sqrt(c) (I - d d^T), I).
 // 1 (or a step shorter than 1e-12) gives `precision` itself. Throws std::invalid_argument unless
 // cross_stiffness is finite and >= 0.
+// `reach` sets each part's mean: at 1 the neighbours' geodesic as above, at 2 the cubic through the
+// knots up to two either side (Lagrange in time, in the tangent space at knot k - 1; a quadratic
+// where the path ends on one side; the geodesic with only one knot either side), zero on a
+// trajectory whose twist is a cubic in time, so that a constant acceleration is not pulled straight.
+// The parts are the translation along d (the speed), across it (the heading; all of it for a knot
+// whose neighbours do not move) and the rotation;
+// parts of one reach share one prior, P_k projected on them (the cross terms between parts of
+// different reaches are dropped; they are zero for a diagonal P with isotropic translation).
+// Measured: the geodesic moves a bundle adjustment started at the true poses, on a map built at
+// them, 2.2% of the path off the truth; the cubic for all parts 1.2%, and from the pose-free start
+// it lets the speed fade (docs/reconstruction-log.md). Throws std::invalid_argument unless every
+// reach is 1 or 2.
+struct SmoothingReach {
+  uint32_t heading = 1, speed = 1, rotation = 1;
+};
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
                                                                size_t last_knot, const Matrix6d& precision,
-                                                               double cross_stiffness = 1.0);
+                                                               double cross_stiffness = 1.0,
+                                                               const SmoothingReach& reach = {});
 
 }  // namespace e2egs::host::pipeline

@@ -39,6 +39,7 @@ struct StageSpec {
   bool shared_velocity = false;            // knots first..last move at one velocity (init.constant_velocity)
   uint32_t schedule_offset = 0;            // iterations of the same stage before this run (densification schedule)
   bool windows_end_in_last_chunk = false;  // every window ends in last_chunk (tracking; no bound when it is the first)
+  double smoothing_scale = 1.0;            // the smoothness prior's weight times this
 };
 
 uint32_t capacity_for(const Config& c) {
@@ -477,10 +478,12 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   }
   // Every other stage that moves knots may hold them to their neighbours' geodesic (re-centred
   // each iteration, as the knots move).
-  const bool smoothing = !spec.motion_prior && config.mapping.smoothing_weight > 0 &&
-                         settings.first_knot <= settings.last_knot;
+  const double smoothing_weight = config.mapping.smoothing_weight * spec.smoothing_scale;
+  const SmoothingReach smoothing_reach{config.mapping.smoothing_heading_reach, config.mapping.smoothing_speed_reach,
+                                       config.mapping.smoothing_rotation_reach};
+  const bool smoothing = !spec.motion_prior && smoothing_weight > 0 && settings.first_knot <= settings.last_knot;
   const Matrix6d smoothing_precision =
-      smoothing ? motion_prior_precision(config.mapping.smoothing_weight, config.tracking.prior_sigma_translation,
+      smoothing ? motion_prior_precision(smoothing_weight, config.tracking.prior_sigma_translation,
                                          config.tracking.prior_sigma_rotation, config.mapping.smoothing_flow_stiffness,
                                          scene_scale)
                 : Matrix6d::Zero();
@@ -533,7 +536,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     }
     if (smoothing)
       settings.pose_priors = smoothness_priors(trajectory, settings.first_knot, settings.last_knot, smoothing_precision,
-                                               config.mapping.smoothing_cross_stiffness);
+                                               config.mapping.smoothing_cross_stiffness, smoothing_reach);
     const auto batch = windows.accumulate(sampled, edge_ranges);
     const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
     last_window_index = static_cast<uint32_t>(sampled.size() - 1);
@@ -661,7 +664,9 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
       s.run_stage({"global", 0, chunk, c.mapping.global_iterations, true, 1, chunk + 1, c.lr.pose, false});
   }
   s.current_chunk = n - 1;
-  s.run_stage({"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false});
+  StageSpec final_stage{"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false};
+  final_stage.smoothing_scale = c.mapping.final_smoothing_scale;
+  s.run_stage(final_stage);
   if (c.tracking.retrack_final && s.has_groundtruth()) s.retrack_on_final_map(init_chunks);
 }
 

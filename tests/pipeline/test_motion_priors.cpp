@@ -21,6 +21,9 @@ using host::Matrix6d;
 using host::Vector6d;
 using host::pipeline::motion_prior_precision;
 using host::pipeline::smoothness_priors;
+using host::pipeline::SmoothingReach;
+
+const SmoothingReach kGeodesic{1, 1, 1}, kCubic{2, 2, 2};
 
 Vector6d twist_per_second() {
   Vector6d xi;
@@ -182,6 +185,124 @@ TEST(MotionPriors, SmoothnessSkipsKnotsWithoutTwoNeighbours) {
   EXPECT_TRUE(smoothness_priors(trajectory, 2, 1, Matrix6d::Identity()).empty()) << "an empty range";
   EXPECT_EQ(smoothness_priors(trajectory, 0, 2, Matrix6d::Identity()).size(), 1u);
   EXPECT_TRUE(smoothness_priors(KnotTrajectory{}, 1, 5, Matrix6d::Identity()).empty());
+}
+
+
+// Reach 2: the mean lies on the cubic through two knots either side (a quadratic at the path's
+// ends), so a path accelerating smoothly is left where it is, where the geodesic mean of reach 1
+// pulls it straight. Pure translations, rotations about one axis and constant velocities compose
+// exactly in the tangent space, so the means must match to rounding.
+TEST(MotionPriors, SmoothnessReachTwoLeavesAnAcceleratingPathAlone) {
+  const std::vector<double> times{0.0, 0.05, 0.15, 0.2, 0.3, 0.34};
+  Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
+  T0.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  auto cubic = [](double t) { return 0.4 * t - 1.5 * t * t + 2.0 * t * t * t; };
+  KnotTrajectory translating, turning;
+  for (double t : times) {
+    Vector6d step = Vector6d::Zero();
+    step.head<3>() = Eigen::Vector3d(1.0, -0.5, 0.25) * cubic(t);
+    translating.add_knot(t, se3_exp(step) * T0);
+    Vector6d turn = Vector6d::Zero();
+    turn.tail<3>() = Eigen::Vector3d(0.2, 1.0, -0.4).normalized() * cubic(t);
+    turning.add_knot(t, se3_exp(turn) * T0);
+  }
+  for (const KnotTrajectory* trajectory : {&translating, &turning}) {
+    const auto cubic_means = smoothness_priors(*trajectory, 0, trajectory->size() - 1, Matrix6d::Identity(), 1.0, kCubic);
+    const auto geodesic = smoothness_priors(*trajectory, 0, trajectory->size() - 1, Matrix6d::Identity(), 1.0, kGeodesic);
+    ASSERT_EQ(cubic_means.size(), 4u) << "knots 1-4; 1 and 4 on quadratics, which a cubic path does not fit";
+    for (size_t i = 1; i + 1 < cubic_means.size(); ++i) {
+      EXPECT_EQ(cubic_means[i].knot, i + 1);
+      EXPECT_LT(distance(cubic_means[i].mean, trajectory->knot(i + 1)), 1e-12) << "knot " << i + 1;
+      EXPECT_GT(distance(geodesic[i].mean, trajectory->knot(i + 1)), 1e-4) << "reach 1 pulls knot " << i + 1;
+    }
+  }
+  // A quadratic path is fitted at the ends too.
+  KnotTrajectory quadratic;
+  for (double t : times) {
+    Vector6d step = Vector6d::Zero();
+    step.head<3>() = Eigen::Vector3d(0.3, 0.1, -0.2) * (t - 2.0 * t * t);
+    quadratic.add_knot(t, se3_exp(step) * T0);
+  }
+  for (const auto& p : smoothness_priors(quadratic, 0, quadratic.size() - 1, Matrix6d::Identity(), 1.0, kCubic))
+    EXPECT_LT(distance(p.mean, quadratic.knot(p.knot)), 1e-12) << "knot " << p.knot;
+  // A constant velocity (rotation and translation together) stays exact.
+  const KnotTrajectory uniform = constant_velocity(times);
+  for (const auto& p : smoothness_priors(uniform, 0, uniform.size() - 1, Matrix6d::Identity(), 1.0, kCubic))
+    EXPECT_LT(distance(p.mean, uniform.knot(p.knot)), 1e-12) << "knot " << p.knot;
+}
+
+TEST(MotionPriors, SmoothnessReachTwoFallsBackAndRejectsOtherReaches) {
+  // Three knots: the middle one has only its two neighbours, so reach 2 is the geodesic, bit for bit.
+  KnotTrajectory trajectory = constant_velocity({0.0, 0.1, 0.25});
+  Vector6d kick;
+  kick << 0.01, 0.02, -0.01, 0.003, -0.002, 0.004;
+  trajectory.set_knot(2, se3_exp(kick) * trajectory.knot(2));
+  const auto one = smoothness_priors(trajectory, 0, 2, Matrix6d::Identity(), 1.0, kGeodesic);
+  const auto two = smoothness_priors(trajectory, 0, 2, Matrix6d::Identity(), 1.0, kCubic);
+  ASSERT_EQ(one.size(), 1u);
+  ASSERT_EQ(two.size(), 1u);
+  EXPECT_TRUE(one[0].mean.matrix() == two[0].mean.matrix());
+  EXPECT_TRUE(smoothness_priors(trajectory, 0, 2, Matrix6d::Identity()).front().mean.matrix() == one[0].mean.matrix())
+      << "reach 1 is the default";
+  for (const SmoothingReach bad : {SmoothingReach{0, 1, 1}, SmoothingReach{3, 1, 1}, SmoothingReach{1, 0, 1},
+                                   SmoothingReach{1, 1, 3}})
+    EXPECT_THROW(smoothness_priors(trajectory, 0, 2, Matrix6d::Identity(), 1.0, bad), std::invalid_argument);
+}
+
+// The speed (the translation along the neighbours' step) at reach 1, the rest at 2: each knot gets
+// the speed held to the geodesic and everything else to the cubic; the precisions add up to the whole.
+TEST(MotionPriors, SmoothnessSpeedReachHoldsOnlyTheSpeedToTheGeodesic) {
+  const std::vector<double> times{0.0, 0.05, 0.1, 0.15, 0.2, 0.25};
+  KnotTrajectory trajectory;
+  for (double t : times) {
+    Vector6d step = Vector6d::Zero();
+    step.head<3>() = Eigen::Vector3d(0.9 * t + 0.8 * t * t, 0.6 * t * t, 0.1 * t);  // accelerating and curving
+    trajectory.add_knot(t, se3_exp(step));
+  }
+  const Matrix6d precision = motion_prior_precision(1.0, 0.01, 0.2);
+  const auto cubic = smoothness_priors(trajectory, 2, 3, precision, 1.0, kCubic);
+  const auto geodesic = smoothness_priors(trajectory, 2, 3, precision, 1.0, kGeodesic);
+  const auto split = smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{2, 1, 2});
+  ASSERT_EQ(cubic.size(), 2u);
+  ASSERT_EQ(split.size(), 4u) << "two priors a knot";
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& speed = split[2 * i];
+    const auto& rest = split[2 * i + 1];
+    const size_t k = cubic[i].knot;
+    EXPECT_EQ(speed.knot, k);
+    EXPECT_EQ(rest.knot, k);
+    EXPECT_LT(distance(speed.mean, geodesic[i].mean), 1e-15);
+    EXPECT_LT(distance(rest.mean, cubic[i].mean), 1e-15);
+    const Eigen::Vector3d d =
+        (trajectory.knot(k + 1) * trajectory.knot(k - 1).inverse(Eigen::Isometry)).translation().normalized();
+    const double stiff = precision(0, 0);
+    const Eigen::Matrix3d S = speed.precision.topLeftCorner<3, 3>(), R = rest.precision.topLeftCorner<3, 3>();
+    EXPECT_NEAR(d.dot(S * d), stiff, 1e-9 * stiff) << "the speed part holds the step's direction";
+    EXPECT_NEAR((S * d.unitOrthogonal()).norm(), 0.0, 1e-9 * stiff);
+    EXPECT_NEAR((R * d).norm(), 0.0, 1e-9 * stiff) << "the rest leaves it";
+    EXPECT_TRUE(speed.precision.bottomRows<3>().isZero(0.0)) << "rotations are the rest's";
+    const Eigen::Matrix3d rest_rotation = rest.precision.bottomRightCorner<3, 3>();
+    EXPECT_TRUE(rest_rotation == Eigen::Matrix3d(precision.bottomRightCorner<3, 3>()));
+    EXPECT_LT((speed.precision + rest.precision - precision).norm(), 1e-9 * stiff);
+    // The knot sits on the cubic, so only the speed part pulls, and only along d.
+    const Vector6d pull_rest = rest.precision * se3_log(trajectory.knot(k) * rest.mean.inverse(Eigen::Isometry));
+    EXPECT_LT(pull_rest.norm(), 1e-9 * stiff);
+  }
+  // The rotation apart: the translation's prior (speed and heading) on the geodesic, the rotation's on the cubic.
+  const auto turning = smoothness_priors(trajectory, 2, 2, precision, 1.0, SmoothingReach{1, 1, 2});
+  ASSERT_EQ(turning.size(), 2u);
+  EXPECT_LT(distance(turning[0].mean, geodesic[0].mean), 1e-15);
+  EXPECT_LT(distance(turning[1].mean, cubic[0].mean), 1e-15);
+  const Matrix6d translation_part = turning[0].precision, rotation_part = turning[1].precision;
+  EXPECT_TRUE(Eigen::Matrix3d(translation_part.topLeftCorner<3, 3>()) == Eigen::Matrix3d(precision.topLeftCorner<3, 3>()));
+  EXPECT_TRUE(translation_part.bottomRows<3>().isZero(0.0));
+  EXPECT_TRUE(rotation_part.topRows<3>().isZero(0.0));
+  // A knot whose neighbours coincide has no direction of travel: its whole translation takes the heading's reach.
+  KnotTrajectory still = trajectory;
+  still.set_knot(3, still.knot(1));
+  const auto held = smoothness_priors(still, 2, 2, precision, 1.0, SmoothingReach{2, 1, 2});
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_TRUE(held[0].precision == precision);
 }
 
 }  // namespace
