@@ -136,6 +136,10 @@ struct TrackingConfig {
   uint32_t window_chunks = 1;
   uint32_t events_max = 0;  // mode "count": most events in a tracking window; 0: window.events_max
   double prior_flow_stiffness = 1.0;  // as mapping.smoothing_flow_stiffness, for the constant-velocity prior
+  // Diagnostic, with groundtruth_oracle: the final bundle adjustment moves the knots (from the
+  // truth's, under the smoothness prior as configured), to measure how far the loss and the prior
+  // pull a path that starts at the truth on a map built at it.
+  bool oracle_free_final = false;
   bool operator==(const TrackingConfig&) const = default;
 };
 

@@ -169,6 +169,10 @@ void visit_config(C& c, V& v) {
   v.real("prior_flow_stiffness", c.tracking.prior_flow_stiffness, {0, 1e6},
          "the constant-velocity prior's stiffness along the two knot motions that move the image centre times this "
          "(as mapping.smoothing_flow_stiffness); 1: the same in every direction");
+  v.boolean("oracle_free_final", c.tracking.oracle_free_final,
+            "diagnostic, with groundtruth_oracle: the final bundle adjustment moves the knots from the truth's (under "
+            "the smoothness prior as configured), so that metrics.json tells how far the loss and the prior pull a "
+            "path that starts at the truth on a map built at it");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

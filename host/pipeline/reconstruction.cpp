@@ -467,7 +467,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   }
   settings.pose_learning_rate = spec.pose_learning_rate;
   // The tracking oracle builds the map at the true poses: only tracking moves a knot, and the truth replaces it.
-  if (tracking_oracle() && !spec.motion_prior) settings.pose_learning_rate = 0.0;
+  const bool oracle_frees_this = spec.name == "final" && config.tracking.oracle_free_final;
+  if (tracking_oracle() && !spec.motion_prior && !oracle_frees_this) settings.pose_learning_rate = 0.0;
   if (settings.pose_learning_rate == 0.0) settings.first_knot = 1, settings.last_knot = 0;  // the poses stay
   if (spec.motion_prior && config.tracking.prior_weight > 0) {
     settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,

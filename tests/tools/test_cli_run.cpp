@@ -350,6 +350,27 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
   }
 }
 
+// tracking.oracle_free_final: the map is built at the truth as above, then the final bundle
+// adjustment moves the knots from the truth's, so the written knots leave the truth (a little, in
+// this quick schedule) where without it they are the truth's to the digit.
+TEST(CliRun, OracleFreeFinalMovesTheKnotsFromTheTruth) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set mapping.final_iterations=20 --set tracking.groundtruth_oracle=true"
+                              " --set tracking.oracle_free_final=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::Trajectory knots = host::read_tum(dir / "run/trajectory.txt");
+  const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
+  ASSERT_GT(knots.size(), 5u);
+  double largest = 0.0;
+  for (size_t k = 1; k < knots.size(); ++k) {
+    const Eigen::Isometry3d expected = truth.pose_at(knots[0].t).inverse(Eigen::Isometry) * truth.pose_at(knots[k].t);
+    largest = std::max(largest, (knots[k].T_world_camera.translation() - expected.translation()).norm());
+  }
+  EXPECT_GT(largest, 1e-5) << "the final adjustment moved no knot";
+  EXPECT_LT(largest, 0.02) << "20 steps at lr.pose 1e-4 move a knot by millimetres";
+}
+
 // The tracking diagnostics on the short room: with the oracle every knot is the truth's (ATE ~0),
 // each chunk's entry holds the true motion and the constant-velocity seed's error, both recomputed
 // here from the written knots; re-tracking on the final map starts from the same truth knots, so
@@ -464,16 +485,18 @@ TEST(CliRun, TinyRoomRegression) {
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
-  // chunks, poses free in bundle adjustment under the smoothness prior, windows of up to 240k
-  // events in the stages that fit the Gaussians and of up to 30k in tracking, translation steps
-  // scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0154 m, Sim(3) 0.0010 m, PSNR 21.60 dB
-  // (the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
+  // chunks, poses free in bundle adjustment under the smoothness prior with the heading on the
+  // cubic, windows of up to 240k events in the stages that fit the Gaussians and of up to 30k in
+  // tracking, translation steps scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0168 m,
+  // Sim(3) 0.0056 m, PSNR 21.60 dB (the stop-21 preset, the geodesic for every part: 0.0154,
+  // 0.0010, 21.60; the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
   // 0.0136, 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k
   // windows everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved
   // SE(3) by up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 105 / 291 pixels kept, 25 / 29 Gaussians moved (the stop-18 preset: 104 /
+  // Gaussians: measured 88 / 273 pixels kept, 23 / 23 Gaussians moved (the stop-21 preset: 105 /
+  // 291, 25 / 29; the stop-18 preset: 104 /
   // 282, 23 / 37; the stop-17 preset: 124 / 314, 23 / 38).
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
   ASSERT_EQ(m["window_depth"].size(), 2u) << m["window_depth"].dump(2);
