@@ -140,6 +140,10 @@ struct TrackingConfig {
   // truth's, under the smoothness prior as configured), to measure how far the loss and the prior
   // pull a path that starts at the truth on a map built at it.
   bool oracle_free_final = false;
+  // The constant-velocity prior's stiffness across the seed's step (the heading) and on the
+  // rotation times these, the speed's (along it) kept; 1: the same everywhere (motion_priors.hpp).
+  double prior_heading_stiffness = 1.0;
+  double prior_rotation_stiffness = 1.0;
   bool operator==(const TrackingConfig&) const = default;
 };
 

@@ -173,6 +173,11 @@ void visit_config(C& c, V& v) {
             "diagnostic, with groundtruth_oracle: the final bundle adjustment moves the knots from the truth's (under "
             "the smoothness prior as configured), so that metrics.json tells how far the loss and the prior pull a "
             "path that starts at the truth on a map built at it");
+  v.real("prior_heading_stiffness", c.tracking.prior_heading_stiffness, {0, 1e6},
+         "the constant-velocity prior's translation stiffness across the seed's step (the heading) times this, the "
+         "speed's (along it) kept; 1: the same in every direction");
+  v.real("prior_rotation_stiffness", c.tracking.prior_rotation_stiffness, {0, 1e6},
+         "the constant-velocity prior's rotation stiffness times this; 1: as the sigmas give it");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

@@ -33,6 +33,19 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
   return S.asDiagonal() * whitened * S.asDiagonal();
 }
 
+Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& step, double heading_stiffness,
+                              double rotation_stiffness) {
+  for (double s : {heading_stiffness, rotation_stiffness})
+    if (!(std::isfinite(s) && s >= 0)) throw std::invalid_argument(fmt::format("motion prior: stiffness {}", s));
+  if ((heading_stiffness == 1.0 && rotation_stiffness == 1.0) || !(step.norm() > 1e-12)) return precision;
+  const Eigen::Vector3d d = step.normalized();
+  const Eigen::Matrix3d along = d * d.transpose();
+  Matrix6d A = Matrix6d::Zero();
+  A.topLeftCorner<3, 3>() = along + std::sqrt(heading_stiffness) * (Eigen::Matrix3d::Identity() - along);
+  A.bottomRightCorner<3, 3>() = std::sqrt(rotation_stiffness) * Eigen::Matrix3d::Identity();
+  return A * precision * A;
+}
+
 namespace {
 
 // The mean of knot k's prior at reach 2: the cubic (quadratic at a path end) through the knots up

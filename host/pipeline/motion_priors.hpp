@@ -27,6 +27,15 @@ namespace e2egs::host::pipeline {
 Matrix6d motion_prior_precision(double weight, double sigma_translation, double sigma_rotation_deg,
                                 double flow_stiffness = 1.0, double depth = 1.0);
 
+// P with the translation across `step` (a knot's direction of travel, camera frame) scaled by
+// heading_stiffness and the rotation by rotation_stiffness, the speed (the translation along it)
+// kept: A P A, A = diag(d d^T + sqrt(h) (I - d d^T), sqrt(r) I), d = step / |step|. Tracking's
+// constant-velocity prior holds the speed, which the events do not fix, and with one stiffness it
+// also holds the heading and the turn (docs/reconstruction-log.md). Both 1, or a step shorter than
+// 1e-12, return P itself. Throws std::invalid_argument unless both are finite and >= 0.
+Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& step, double heading_stiffness,
+                              double rotation_stiffness);
+
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
 // k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller

@@ -471,11 +471,17 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   if (tracking_oracle() && !spec.motion_prior && !oracle_frees_this) settings.pose_learning_rate = 0.0;
   if (settings.pose_learning_rate == 0.0) settings.first_knot = 1, settings.last_knot = 0;  // the poses stay
   if (spec.motion_prior && config.tracking.prior_weight > 0) {
+    const Matrix6d precision =
+        motion_prior_precision(config.tracking.prior_weight, config.tracking.prior_sigma_translation,
+                               config.tracking.prior_sigma_rotation, config.tracking.prior_flow_stiffness, scene_scale);
+    // The seed's step from the knot before it: the direction of travel whose speed the prior holds.
+    const Eigen::Vector3d step =
+        spec.last_knot >= 1
+            ? Eigen::Vector3d((constant_velocity_seed * trajectory.knot(spec.last_knot - 1).inverse(Eigen::Isometry)).translation())
+            : Eigen::Vector3d::Zero();
     settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,
-                                    motion_prior_precision(config.tracking.prior_weight,
-                                                           config.tracking.prior_sigma_translation,
-                                                           config.tracking.prior_sigma_rotation,
-                                                           config.tracking.prior_flow_stiffness, scene_scale)});
+                                    speed_held_precision(precision, step, config.tracking.prior_heading_stiffness,
+                                                         config.tracking.prior_rotation_stiffness)});
   }
   // Every other stage that moves knots may hold them to their neighbours' geodesic (re-centred
   // each iteration, as the knots move).

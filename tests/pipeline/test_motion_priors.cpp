@@ -22,6 +22,7 @@ using host::Vector6d;
 using host::pipeline::motion_prior_precision;
 using host::pipeline::smoothness_priors;
 using host::pipeline::SmoothingReach;
+using host::pipeline::speed_held_precision;
 
 const SmoothingReach kGeodesic{1, 1, 1}, kCubic{2, 2, 2};
 
@@ -303,6 +304,31 @@ TEST(MotionPriors, SmoothnessSpeedReachHoldsOnlyTheSpeedToTheGeodesic) {
   const auto held = smoothness_priors(still, 2, 2, precision, 1.0, SmoothingReach{2, 1, 2});
   ASSERT_EQ(held.size(), 1u);
   EXPECT_TRUE(held[0].precision == precision);
+}
+
+// Tracking's prior with the heading and the rotation loosened: the speed (the translation along the
+// step) as stiff as before, the heading scaled by h, the rotation by r; both 1 or no step: the
+// precision itself.
+TEST(MotionPriors, SpeedHeldPrecisionLoosensAllButTheSpeed) {
+  const Matrix6d precision = motion_prior_precision(0.01, 0.01, 0.2);
+  const Eigen::Vector3d step(-0.03, 0.004, 0.012);
+  EXPECT_TRUE(speed_held_precision(precision, step, 1.0, 1.0) == precision);
+  EXPECT_TRUE(speed_held_precision(precision, Eigen::Vector3d::Zero(), 0.3, 0.5) == precision);
+  const double s = 0.3, r = 0.7;
+  const Matrix6d P = speed_held_precision(precision, step, s, r);
+  const Eigen::Vector3d d = step.normalized(), across = d.unitOrthogonal(), other = d.cross(across);
+  const double stiff = precision(0, 0), turn = precision(3, 3);
+  Vector6d v = Vector6d::Zero();
+  v.head<3>() = d;
+  EXPECT_NEAR(v.dot(P * v), stiff, 1e-9 * stiff) << "the speed";
+  for (const Eigen::Vector3d& a : {across, other}) {
+    v.head<3>() = a;
+    EXPECT_NEAR(v.dot(P * v), s * stiff, 1e-9 * stiff) << "the heading";
+  }
+  for (int axis = 3; axis < 6; ++axis) EXPECT_NEAR(P(axis, axis), r * turn, 1e-9 * turn) << "rotation axis " << axis;
+  EXPECT_TRUE((P.topRightCorner<3, 3>().isZero(0.0)));
+  EXPECT_THROW(speed_held_precision(precision, step, -1.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(speed_held_precision(precision, step, 1.0, std::nan("")), std::invalid_argument);
 }
 
 }  // namespace
