@@ -81,17 +81,12 @@ std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTraject
   for (size_t k = std::max<size_t>(1, first_knot); k <= last_knot && k + 1 < trajectory.size(); ++k) {
     const double tau =
         (trajectory.time(k) - trajectory.time(k - 1)) / (trajectory.time(k + 1) - trajectory.time(k - 1));
-    Matrix6d knot_precision = precision;
     const Eigen::Vector3d step =
         (trajectory.knot(k + 1) * trajectory.knot(k - 1).inverse(Eigen::Isometry)).translation();
+    const Matrix6d knot_precision = speed_held_precision(precision, step, cross_stiffness, 1.0);
     const bool moving = step.norm() > 1e-12;
     const Eigen::Vector3d d = moving ? step.normalized() : Eigen::Vector3d::Zero();
     const Eigen::Matrix3d along = d * d.transpose();
-    if (cross_stiffness != 1.0 && moving) {
-      Matrix6d A = Matrix6d::Identity();
-      A.topLeftCorner<3, 3>() = along + std::sqrt(cross_stiffness) * (Eigen::Matrix3d::Identity() - along);
-      knot_precision = A * precision * A;
-    }
     // Reach 2 needs a second knot on at least one side; else the geodesic is all there is.
     const bool wider = k >= 2 || k + 2 < trajectory.size();
     auto mean_at = [&](uint32_t r) {
@@ -108,7 +103,8 @@ std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTraject
     for (uint32_t r : {1u, 2u}) {
       Matrix6d part = Matrix6d::Zero();
       if (reach.speed == r && !uniform) part.topLeftCorner<3, 3>() += along;
-      if (reach.heading == r) part.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() - (uniform ? Eigen::Matrix3d::Zero() : along);
+      if (reach.heading == r)
+        part.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() - (uniform ? Eigen::Matrix3d::Zero() : along);
       if (reach.rotation == r) part.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
       if (part.isZero(0.0)) continue;
       priors.push_back({k, mean_at(r), part * knot_precision * part});

@@ -10,6 +10,7 @@
 #include "host/geometry/knot_trajectory.hpp"
 #include "host/train/splat_trainer.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace e2egs::host::pipeline {
