@@ -144,6 +144,8 @@ struct TrackingConfig {
   // rotation times these, the speed's (along it) kept; 1: the same everywhere (motion_priors.hpp).
   double prior_heading_stiffness = 1.0;
   double prior_rotation_stiffness = 1.0;
+  // ... and on the roll (the rotation about the optical axis) times this besides (motion_priors.hpp).
+  double prior_roll_stiffness = 1.0;
   bool operator==(const TrackingConfig&) const = default;
 };
 
@@ -188,6 +190,10 @@ struct MappingConfig {
   uint32_t smoothing_heading_reach = 1;
   uint32_t smoothing_speed_reach = 1;
   uint32_t smoothing_rotation_reach = 1;
+  // The smoothness prior on the roll (the rotation about the optical axis): its stiffness times this,
+  // and its reach (0: the rotation's).
+  double smoothing_roll_stiffness = 1.0;
+  uint32_t smoothing_roll_reach = 0;
   bool operator==(const MappingConfig&) const = default;
 };
 

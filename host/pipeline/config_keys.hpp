@@ -178,6 +178,9 @@ void visit_config(C& c, V& v) {
          "speed's (along it) kept; 1: the same in every direction");
   v.real("prior_rotation_stiffness", c.tracking.prior_rotation_stiffness, {0, 1e6},
          "the constant-velocity prior's rotation stiffness times this; 1: as the sigmas give it");
+  v.real("prior_roll_stiffness", c.tracking.prior_roll_stiffness, {0, 1e6},
+         "the constant-velocity prior's stiffness on the roll (the rotation about the optical axis) times this, on "
+         "top of prior_rotation_stiffness; 1: as the rest of the rotation");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");
@@ -226,6 +229,11 @@ void visit_config(C& c, V& v) {
   v.integer("smoothing_speed_reach", c.mapping.smoothing_speed_reach, {1, 2},
             "the same for the translation along the direction of travel (the speed)");
   v.integer("smoothing_rotation_reach", c.mapping.smoothing_rotation_reach, {1, 2}, "the same for the rotation");
+  v.real("smoothing_roll_stiffness", c.mapping.smoothing_roll_stiffness, {0, 1e6},
+         "the smoothness prior's stiffness on the roll (the rotation about the optical axis, which no translation "
+         "mimics at the image centre) times this; 1: as the rest of the rotation");
+  v.integer("smoothing_roll_reach", c.mapping.smoothing_roll_reach, {0, 2},
+            "smoothing_rotation_reach for the roll alone; 0: smoothing_rotation_reach");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

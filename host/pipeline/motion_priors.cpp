@@ -46,6 +46,15 @@ Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& 
   return A * precision * A;
 }
 
+Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness) {
+  if (!(std::isfinite(roll_stiffness) && roll_stiffness >= 0))
+    throw std::invalid_argument(fmt::format("motion prior: roll stiffness {}", roll_stiffness));
+  if (roll_stiffness == 1.0) return precision;
+  Vector6d b = Vector6d::Ones();
+  b[5] = std::sqrt(roll_stiffness);
+  return b.asDiagonal() * precision * b.asDiagonal();
+}
+
 namespace {
 
 // The mean of knot k's prior at reach 2: the cubic (quadratic at a path end) through the knots up
@@ -77,6 +86,8 @@ std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTraject
     throw std::invalid_argument(fmt::format("smoothness prior: cross stiffness {}", cross_stiffness));
   for (uint32_t r : {reach.heading, reach.speed, reach.rotation})
     if (r != 1 && r != 2) throw std::invalid_argument(fmt::format("smoothness prior: reach {}", r));
+  if (reach.roll > 2) throw std::invalid_argument(fmt::format("smoothness prior: roll reach {}", reach.roll));
+  const uint32_t roll_reach = reach.roll == 0 ? reach.rotation : reach.roll;
   std::vector<TrainingStepSettings::PosePrior> priors;
   for (size_t k = std::max<size_t>(1, first_knot); k <= last_knot && k + 1 < trajectory.size(); ++k) {
     const double tau =
@@ -94,18 +105,19 @@ std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTraject
                              : segment_pose(trajectory.knot(k - 1), trajectory.knot(k + 1), tau);
     };
     const bool uniform = reach.speed == reach.heading || !moving;
-    if (uniform && reach.rotation == reach.heading) {
+    if (uniform && reach.rotation == reach.heading && roll_reach == reach.heading) {
       priors.push_back({k, mean_at(reach.heading), knot_precision});
       continue;
     }
     // The parts a reach holds: the speed (translation along d), the heading (across d; all of the
-    // translation when the neighbours do not move), the rotation.
+    // translation when the neighbours do not move), the pitch and yaw, the roll.
     for (uint32_t r : {1u, 2u}) {
       Matrix6d part = Matrix6d::Zero();
       if (reach.speed == r && !uniform) part.topLeftCorner<3, 3>() += along;
       if (reach.heading == r)
         part.topLeftCorner<3, 3>() += Eigen::Matrix3d::Identity() - (uniform ? Eigen::Matrix3d::Zero() : along);
-      if (reach.rotation == r) part.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
+      if (reach.rotation == r) part(3, 3) = part(4, 4) = 1.0;
+      if (roll_reach == r) part(5, 5) = 1.0;
       if (part.isZero(0.0)) continue;
       priors.push_back({k, mean_at(r), part * knot_precision * part});
     }

@@ -37,6 +37,13 @@ Matrix6d motion_prior_precision(double weight, double sigma_translation, double 
 Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& step, double heading_stiffness,
                               double rotation_stiffness);
 
+// P with the stiffness of the rotation about the optical axis (theta_z, the roll) times
+// roll_stiffness: B P B, B = diag(1, 1, 1, 1, 1, sqrt(s)). A roll moves no image point at the centre
+// and the corners most; the truth's roll is what the constant-angular-velocity mean pulls straight
+// where the events hold it weakly (docs/reconstruction-log.md). 1 returns P itself. Throws
+// std::invalid_argument unless roll_stiffness is finite and >= 0.
+Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness);
+
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
 // k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller
@@ -59,8 +66,10 @@ Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& 
 // them, 2.2% of the path off the truth; the cubic for all parts 1.2%, and from the pose-free start
 // it lets the speed fade (docs/reconstruction-log.md). Throws std::invalid_argument unless every
 // reach is 1 or 2.
+// `roll` is the reach of the rotation about the optical axis (theta_z), which no translation mimics
+// in the image centre; 0: the rotation's.
 struct SmoothingReach {
-  uint32_t heading = 1, speed = 1, rotation = 1;
+  uint32_t heading = 1, speed = 1, rotation = 1, roll = 0;
 };
 std::vector<TrainingStepSettings::PosePrior> smoothness_priors(const KnotTrajectory& trajectory, size_t first_knot,
                                                                size_t last_knot, const Matrix6d& precision,

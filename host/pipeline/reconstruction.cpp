@@ -479,20 +479,22 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
         spec.last_knot >= 1
             ? Eigen::Vector3d((constant_velocity_seed * trajectory.knot(spec.last_knot - 1).inverse(Eigen::Isometry)).translation())
             : Eigen::Vector3d::Zero();
-    settings.pose_priors.push_back({spec.last_knot, constant_velocity_seed,
-                                    speed_held_precision(precision, step, config.tracking.prior_heading_stiffness,
-                                                         config.tracking.prior_rotation_stiffness)});
+    const Matrix6d held = speed_held_precision(precision, step, config.tracking.prior_heading_stiffness,
+                                               config.tracking.prior_rotation_stiffness);
+    settings.pose_priors.push_back(
+        {spec.last_knot, constant_velocity_seed, roll_scaled_precision(held, config.tracking.prior_roll_stiffness)});
   }
   // Every other stage that moves knots may hold them to their neighbours' geodesic (re-centred
   // each iteration, as the knots move).
   const double smoothing_weight = config.mapping.smoothing_weight * spec.smoothing_scale;
   const SmoothingReach smoothing_reach{config.mapping.smoothing_heading_reach, config.mapping.smoothing_speed_reach,
-                                       config.mapping.smoothing_rotation_reach};
+                                       config.mapping.smoothing_rotation_reach, config.mapping.smoothing_roll_reach};
   const bool smoothing = !spec.motion_prior && smoothing_weight > 0 && settings.first_knot <= settings.last_knot;
   const Matrix6d smoothing_precision =
-      smoothing ? motion_prior_precision(smoothing_weight, config.tracking.prior_sigma_translation,
-                                         config.tracking.prior_sigma_rotation, config.mapping.smoothing_flow_stiffness,
-                                         scene_scale)
+      smoothing ? roll_scaled_precision(motion_prior_precision(smoothing_weight, config.tracking.prior_sigma_translation,
+                                                               config.tracking.prior_sigma_rotation,
+                                                               config.mapping.smoothing_flow_stiffness, scene_scale),
+                                        config.mapping.smoothing_roll_stiffness)
                 : Matrix6d::Zero();
   settings.adam.lr_means = float(config.lr.means * scene_scale);
   settings.adam.lr_log_scales = float(config.lr.log_scales);

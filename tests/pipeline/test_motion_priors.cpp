@@ -22,6 +22,7 @@ using host::Vector6d;
 using host::pipeline::motion_prior_precision;
 using host::pipeline::smoothness_priors;
 using host::pipeline::SmoothingReach;
+using host::pipeline::roll_scaled_precision;
 using host::pipeline::speed_held_precision;
 
 const SmoothingReach kGeodesic{1, 1, 1}, kCubic{2, 2, 2};
@@ -329,6 +330,67 @@ TEST(MotionPriors, SpeedHeldPrecisionLoosensAllButTheSpeed) {
   EXPECT_TRUE((P.topRightCorner<3, 3>().isZero(0.0)));
   EXPECT_THROW(speed_held_precision(precision, step, -1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(speed_held_precision(precision, step, 1.0, std::nan("")), std::invalid_argument);
+}
+
+// The roll apart: B P B with B = diag(1, 1, 1, 1, 1, sqrt(s)), on a precision with cross terms (flow
+// stiffness != 1 couples rho and theta), so that only the roll's row and column change.
+TEST(MotionPriors, RollScaledPrecisionScalesOnlyTheRoll) {
+  const Matrix6d precision = motion_prior_precision(1.0, 0.01, 0.2, 0.25, 3.5);
+  EXPECT_TRUE(roll_scaled_precision(precision, 1.0) == precision);
+  const double s = 0.09;
+  const Matrix6d P = roll_scaled_precision(precision, s);
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) {
+      const double factor = (r == 5 ? std::sqrt(s) : 1.0) * (c == 5 ? std::sqrt(s) : 1.0);
+      EXPECT_NEAR(P(r, c), factor * precision(r, c), 1e-12 * precision.norm()) << r << ", " << c;
+    }
+  EXPECT_NEAR(P(5, 5), s * precision(5, 5), 1e-9 * precision(5, 5));
+  EXPECT_TRUE(roll_scaled_precision(precision, 0.0).row(5).isZero(0.0)) << "0 leaves the roll free";
+  EXPECT_THROW(roll_scaled_precision(precision, -0.5), std::invalid_argument);
+  EXPECT_THROW(roll_scaled_precision(precision, std::nan("")), std::invalid_argument);
+}
+
+// The roll's own reach: a path that rolls about the optical axis with a cubic in time while it
+// moves along that axis at constant speed (a screw, so the tangent space holds it exactly). The geodesic prior pulls its knots; with the roll on the cubic and
+// the rest on the geodesic nothing pulls, the two parts add up to the whole precision, and the roll
+// part holds theta_z alone. Roll reach 0 is the rotation's, bit for bit.
+TEST(MotionPriors, SmoothnessRollReachHoldsOnlyTheRollToItsMean) {
+  const std::vector<double> times{0.0, 0.05, 0.1, 0.15, 0.2, 0.25};
+  KnotTrajectory trajectory;
+  for (double t : times) {
+    Vector6d xi = Vector6d::Zero();
+    xi[2] = 0.5 * t;
+    xi[5] = 0.3 * t + 4.0 * t * t - 3.0 * t * t * t;
+    trajectory.add_knot(t, se3_exp(xi));
+  }
+  const Matrix6d precision = motion_prior_precision(1.0, 0.01, 0.2);
+  const double stiff = precision(5, 5);
+  auto pull = [&](const host::TrainingStepSettings::PosePrior& p) {
+    return Vector6d(p.precision * se3_log(trajectory.knot(p.knot) * p.mean.inverse(Eigen::Isometry)));
+  };
+  const auto geodesic = smoothness_priors(trajectory, 2, 3, precision, 1.0, kGeodesic);
+  ASSERT_EQ(geodesic.size(), 2u);
+  for (const auto& p : geodesic) EXPECT_GT(pull(p).norm(), 1e-3 * stiff) << "the geodesic pulls knot " << p.knot;
+  const auto split = smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{1, 1, 1, 2});
+  ASSERT_EQ(split.size(), 4u) << "two priors a knot";
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& rest = split[2 * i];
+    const auto& roll = split[2 * i + 1];
+    EXPECT_LT(distance(rest.mean, geodesic[i].mean), 1e-15);
+    EXPECT_TRUE(rest.precision.row(5).isZero(0.0) && rest.precision.col(5).isZero(0.0));
+    EXPECT_NEAR(roll.precision(5, 5), stiff, 1e-9 * stiff);
+    EXPECT_NEAR(roll.precision.norm(), stiff, 1e-9 * stiff) << "the roll part holds theta_z alone";
+    EXPECT_LT((rest.precision + roll.precision - precision).norm(), 1e-9 * stiff);
+    EXPECT_LT(pull(rest).norm() + pull(roll).norm(), 1e-6 * stiff) << "knot " << roll.knot;
+  }
+  const auto same = smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{2, 1, 2, 0});
+  const auto explicit_roll = smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{2, 1, 2, 2});
+  ASSERT_EQ(same.size(), explicit_roll.size());
+  for (size_t i = 0; i < same.size(); ++i) {
+    EXPECT_TRUE(same[i].precision == explicit_roll[i].precision);
+    EXPECT_TRUE(same[i].mean.matrix() == explicit_roll[i].mean.matrix());
+  }
+  EXPECT_THROW(smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{1, 1, 1, 3}), std::invalid_argument);
 }
 
 }  // namespace
