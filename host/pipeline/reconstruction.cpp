@@ -491,10 +491,11 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
                                        config.mapping.smoothing_rotation_reach, config.mapping.smoothing_roll_reach};
   const bool smoothing = !spec.motion_prior && smoothing_weight > 0 && settings.first_knot <= settings.last_knot;
   const Matrix6d smoothing_precision =
-      smoothing ? roll_scaled_precision(motion_prior_precision(smoothing_weight, config.tracking.prior_sigma_translation,
-                                                               config.tracking.prior_sigma_rotation,
-                                                               config.mapping.smoothing_flow_stiffness, scene_scale),
-                                        config.mapping.smoothing_roll_stiffness)
+      smoothing ? roll_scaled_precision(
+                      motion_prior_precision(smoothing_weight, config.tracking.prior_sigma_translation,
+                                             config.tracking.prior_sigma_rotation,
+                                             config.mapping.smoothing_flow_stiffness, scene_scale),
+                      config.mapping.smoothing_roll_stiffness)
                 : Matrix6d::Zero();
   settings.adam.lr_means = float(config.lr.means * scene_scale);
   settings.adam.lr_log_scales = float(config.lr.log_scales);

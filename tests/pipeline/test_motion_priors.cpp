@@ -351,9 +351,10 @@ TEST(MotionPriors, RollScaledPrecisionScalesOnlyTheRoll) {
 }
 
 // The roll's own reach: a path that rolls about the optical axis with a cubic in time while it
-// moves along that axis at constant speed (a screw, so the tangent space holds it exactly). The geodesic prior pulls its knots; with the roll on the cubic and
-// the rest on the geodesic nothing pulls, the two parts add up to the whole precision, and the roll
-// part holds theta_z alone. Roll reach 0 is the rotation's, bit for bit.
+// moves along that axis at constant speed (a screw, so the tangent space holds it exactly). The
+// geodesic prior pulls its knots; with the roll on the cubic and the rest on the geodesic nothing
+// pulls, the two parts add up to the whole precision, and the roll part holds theta_z alone. Roll
+// reach 0 is the rotation's, bit for bit.
 TEST(MotionPriors, SmoothnessRollReachHoldsOnlyTheRollToItsMean) {
   const std::vector<double> times{0.0, 0.05, 0.1, 0.15, 0.2, 0.25};
   KnotTrajectory trajectory;
