@@ -194,6 +194,10 @@ struct MappingConfig {
   // and its reach (0: the rotation's).
   double smoothing_roll_stiffness = 1.0;
   uint32_t smoothing_roll_reach = 0;
+  // The local bundle adjustment holds its window's first held_knots knots where tracking and the
+  // earlier adjustments put them, so that the window's motion (its scale above all) is tied to the
+  // path before it rather than free with the map; 0: every knot of the window moves.
+  uint32_t held_knots = 0;
   bool operator==(const MappingConfig&) const = default;
 };
 

@@ -234,6 +234,9 @@ void visit_config(C& c, V& v) {
          "mimics at the image centre) times this; 1: as the rest of the rotation");
   v.integer("smoothing_roll_reach", c.mapping.smoothing_roll_reach, {0, 2},
             "smoothing_rotation_reach for the roll alone; 0: smoothing_rotation_reach");
+  v.integer("held_knots", c.mapping.held_knots, {0, 1000},
+            "knots at the start of the local bundle adjustment's window that it holds where tracking and the "
+            "earlier adjustments put them (the window's scale tied to the path before it); 0: all of them move");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -667,8 +667,11 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
       // It feeds the bundle adjustment; without one it would only move the map unchecked.
       if (c.mapping.event_depth_chunks > 0 && c.mapping.iterations > 0) s.place_at_window_depth(chunk);
       s.insert_gaussians(chunk);
-      s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, std::max<size_t>(1, first_chunk), chunk + 1,
-                   c.lr.pose, false});
+      // Knot k starts chunk k: the window's knots run from first_chunk to chunk + 1, and knot 0 is
+      // always held (it fixes the frame). Past chunk + 1 no knot moves.
+      const size_t first_free_knot = std::max<size_t>(1, first_chunk + c.mapping.held_knots);
+      s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, first_free_knot, chunk + 1, c.lr.pose,
+                   false});
     }
     if (c.mapping.global_every > 0 && (chunk + 1) % c.mapping.global_every == 0 && chunk + 1 < n)
       s.run_stage({"global", 0, chunk, c.mapping.global_iterations, true, 1, chunk + 1, c.lr.pose, false});

@@ -254,6 +254,37 @@ TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
 
 // init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
 // tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
+
+// mapping.held_knots: the short room's bundle adjustments run after chunks 5 and 8 over 6-chunk
+// windows (knots 0-6, then 3-9). Holding 4 keeps the initial knots 1-3 where the initialisation put
+// them, which a run without bundle adjustment shows (the same seed: nothing before the first
+// adjustment differs); without it the first adjustment moves them.
+TEST(CliRun, HeldKnotsStayWhereTheEarlierStagesPutThem) {
+  auto knots_of = [](const std::string& sets) {
+    TempDir dir;
+    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                                " --set mapping.final_iterations=0" + sets);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return host::read_tum(dir / "run/trajectory.txt");
+  };
+  const host::Trajectory unadjusted = knots_of(" --set mapping.iterations=0");
+  const host::Trajectory held = knots_of(" --set mapping.held_knots=4");
+  const host::Trajectory free = knots_of("");
+  ASSERT_GE(unadjusted.size(), 10u);
+  ASSERT_EQ(held.size(), unadjusted.size());
+  ASSERT_EQ(free.size(), unadjusted.size());
+  auto moved = [](const host::StampedPose& a, const host::StampedPose& b) {
+    return host::se3_log(a.T_world_camera.inverse(Eigen::Isometry) * b.T_world_camera).norm();
+  };
+  double free_moved = 0.0;
+  for (size_t k = 1; k <= 3; ++k) {
+    EXPECT_LT(moved(held[k], unadjusted[k]), 1e-12) << "held knot " << k << " moved";
+    free_moved = std::max(free_moved, moved(free[k], unadjusted[k]));
+  }
+  EXPECT_GT(free_moved, 1e-6) << "without held knots the first adjustment moved no initial knot";
+  // Knot 4 is free in the first adjustment and 7-9 in the second: the held run still adjusts.
+  EXPECT_GT(moved(held[9], unadjusted[9]), 1e-6);
+}
 // held): with a cap above one chunk's events (~30k here), only the reaching windows get past it.
 TEST(CliRun, TrackingWindowsReachBackOverTheHeldChunks) {
   std::map<uint32_t, uint64_t> longest;
