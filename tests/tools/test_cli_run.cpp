@@ -252,9 +252,6 @@ TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
             std::string::npos) << log;
 }
 
-// init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
-// tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
-
 // mapping.held_knots: the short room's bundle adjustments run after chunks 5 and 8 over 6-chunk
 // windows (knots 0-6, then 3-9). Holding 4 keeps the initial knots 1-3 where the initialisation put
 // them, which a run without bundle adjustment shows (the same seed: nothing before the first
@@ -285,6 +282,8 @@ TEST(CliRun, HeldKnotsStayWhereTheEarlierStagesPutThem) {
   // Knot 4 is free in the first adjustment and 7-9 in the second: the held run still adjusts.
   EXPECT_GT(moved(held[9], unadjusted[9]), 1e-6);
 }
+
+// tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
 // held): with a cap above one chunk's events (~30k here), only the reaching windows get past it.
 TEST(CliRun, TrackingWindowsReachBackOverTheHeldChunks) {
   std::map<uint32_t, uint64_t> longest;
@@ -304,6 +303,7 @@ TEST(CliRun, TrackingWindowsReachBackOverTheHeldChunks) {
   EXPECT_LE(longest[3], 90000u);
 }
 
+// init.growing: the initialisation runs once per initial chunk (chunk 1, then 1-2, then 1-3), its
 // iterations split evenly, and each new knot starts at constant velocity, not at the identity.
 TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
   TempDir dir;
