@@ -476,9 +476,10 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
                                config.tracking.prior_sigma_rotation, config.tracking.prior_flow_stiffness, scene_scale);
     // The seed's step from the knot before it: the direction of travel whose speed the prior holds.
     const Eigen::Vector3d step =
-        spec.last_knot >= 1
-            ? Eigen::Vector3d((constant_velocity_seed * trajectory.knot(spec.last_knot - 1).inverse(Eigen::Isometry)).translation())
-            : Eigen::Vector3d::Zero();
+        spec.last_knot >= 1 ? Eigen::Vector3d((constant_velocity_seed *
+                                               trajectory.knot(spec.last_knot - 1).inverse(Eigen::Isometry))
+                                                  .translation())
+                            : Eigen::Vector3d::Zero();
     const Matrix6d held = speed_held_precision(precision, step, config.tracking.prior_heading_stiffness,
                                                config.tracking.prior_rotation_stiffness);
     settings.pose_priors.push_back(
