@@ -23,12 +23,11 @@ mode = "count"
 events_min = 4000
 events_max = 20000
 per_iteration = 2
-# The stages that fit the Gaussians draw windows of up to 240k events (~0.4 s; a bundle
-# adjustment's 6 chunks hold ~170k-240k on the tiny room, so a window may span most or all of them):
-# an edge at the wrong depth lands several pixels off between a long window's ends, which no
-# contrast makes up for; 1.5 s, seeds 1 / 2: 20.1 / 20.0 dB against 19.0 / 19.1, ATE SE(3)
-# 2.31% / 2.42% against 2.44% / 2.55% (docs/reconstruction-log.md).
-mapping_events_max = 240000
+# The stages that fit the Gaussians draw windows of up to 400k events (~0.65 s; a bundle
+# adjustment's 12 chunks hold ~380k on the tiny room, so a window may span all of them): an edge at
+# the wrong depth lands several pixels off between a long window's ends, which no contrast makes up
+# for (docs/reconstruction-log.md).
+mapping_events_max = 400000
 
 [init]
 chunks = 3
@@ -70,7 +69,12 @@ prior_weight = 0.01
 events_max = 30000
 
 [mapping]
-window_chunks = 6
+# Windows of 12 chunks (~50 cm of path) with windows of events spanning them: the shape of the path
+# is the best measured pose-free (1.5 s, seeds 1-5: ATE Sim(3) mean 1.43% against 1.94% with 6 chunks
+# and 240k events, every seed better). The metric scale follows init.depth_min / depth_max, which the
+# events cannot correct: the path comes out 3-8% short on four seeds of five, SE(3) mean 2.21% against
+# 2.03% (docs/reconstruction-log.md). 15 chunks lose the scale (30% short, seed 1).
+window_chunks = 12
 every = 3
 iterations = 40
 global_every = 1000
@@ -78,8 +82,8 @@ global_iterations = 0
 final_iterations = 100
 new_gaussians = 100
 # Within a 6-chunk window (~25 cm of path) an edge 1 m off in depth moves at most ~3 px and its
-# contrast can absorb the rest, so the bundle adjustment barely learns depth; a space sweep of the
-# last 12 chunks' events at the tracked knots gives it (docs/reconstruction-log.md).
+# contrast can absorb the rest, so the bundle adjustment barely learned depth there; a space sweep of
+# the last 12 chunks' events at the tracked knots gives it (docs/reconstruction-log.md).
 event_depth_chunks = 12
 # Free poses in bundle adjustment trade a sideways step for a pan as tracking would (4.0% ATE
 # against 2.6% frozen); held to their neighbours' geodesic they gain a little (2.4-2.6%) on the

@@ -252,15 +252,15 @@ TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
             std::string::npos) << log;
 }
 
-// mapping.held_knots: the short room's bundle adjustments run after chunks 5 and 8 over 6-chunk
-// windows (knots 0-6, then 3-9). Holding 4 keeps the initial knots 1-3 where the initialisation put
+// mapping.held_knots: with 6-chunk windows the short room's bundle adjustments run after chunks 5
+// and 8 over knots 0-6, then 3-9. Holding 4 keeps the initial knots 1-3 where the initialisation put
 // them, which a run without bundle adjustment shows (the same seed: nothing before the first
 // adjustment differs); without it the first adjustment moves them.
 TEST(CliRun, HeldKnotsStayWhereTheEarlierStagesPutThem) {
   auto knots_of = [](const std::string& sets) {
     TempDir dir;
     const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                                " --set mapping.final_iterations=0" + sets);
+                                " --set mapping.final_iterations=0 --set mapping.window_chunks=6" + sets);
     EXPECT_EQ(r.exit_code, 0) << r.output;
     return host::read_tum(dir / "run/trajectory.txt");
   };
@@ -516,17 +516,19 @@ TEST(CliRun, TinyRoomRegression) {
             << " m, PSNR (corrected) " << psnr << " dB, " << m["wall_seconds"] << " s\n";
   // Thresholds: the values measured at this commit (README, "Results") with a margin.
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
-  // chunks, poses free in bundle adjustment under the smoothness prior with the heading on the
-  // cubic, windows of up to 240k events in the stages that fit the Gaussians and of up to 30k in
-  // tracking, translation steps scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0168 m,
-  // Sim(3) 0.0056 m, PSNR 21.60 dB (the stop-21 preset, the geodesic for every part: 0.0154,
+  // chunks, 12-chunk bundle adjustment windows with poses free under the smoothness prior with the
+  // heading on the cubic, windows of up to 400k events in the stages that fit the Gaussians and of up
+  // to 30k in tracking, translation steps scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0166 m,
+  // Sim(3) 0.0050 m, PSNR 21.43 dB (the stop-22 preset, 6-chunk windows and 240k events: 0.0168, 0.0056,
+  // 21.60; the stop-21 preset, the geodesic for every part: 0.0154,
   // 0.0010, 21.60; the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
   // 0.0136, 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k
   // windows everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved
   // SE(3) by up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 88 / 273 pixels kept, 23 / 23 Gaussians moved (the stop-21 preset: 105 /
+  // Gaussians: measured 88 / 273 pixels kept, 23 / 23 Gaussians moved (the same with the stop-22
+  // preset; the stop-21 preset: 105 /
   // 291, 25 / 29; the stop-18 preset: 104 /
   // 282, 23 / 37; the stop-17 preset: 124 / 314, 23 / 38).
   ASSERT_TRUE(m.contains("window_depth")) << m.dump(2);
@@ -536,8 +538,8 @@ TEST(CliRun, TinyRoomRegression) {
     EXPECT_GT(w["gaussians_moved"].get<int>(), 5) << w.dump();
   }
   // Tracking draws the preset's windows of at most 30k events (tracking.events_max, about a
-  // chunk); the stages that fit the Gaussians draw up to window.mapping_events_max = 240k (bounded
-  // by their span, 80k events and more here).
+  // chunk); the stages that fit the Gaussians draw up to window.mapping_events_max = 400k (bounded
+  // by their span, 70k events and more here).
   std::map<std::string, uint64_t> longest;
   for (const auto& s : m["stages"]) {
     EXPECT_GT(s["windows"].get<uint64_t>(), 0u) << s.dump();
