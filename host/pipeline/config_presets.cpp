@@ -73,7 +73,8 @@ events_max = 30000
 # is the best measured pose-free (1.5 s, seeds 1-5: ATE Sim(3) mean 1.43% against 1.94% with 6 chunks
 # and 240k events, every seed better). The metric scale follows init.depth_min / depth_max, which the
 # events cannot correct: the path comes out 3-8% short on four seeds of five, SE(3) mean 2.21% against
-# 2.03% (docs/reconstruction-log.md). 15 chunks lose the scale (30% short, seed 1).
+# 2.03%. Seeds 6-8, held out: Sim(3) 1.45% against 1.84%, SE(3) 1.71% against 1.89%
+# (docs/reconstruction-log.md). 15 chunks lose the scale (30% short, seed 1).
 window_chunks = 12
 every = 3
 iterations = 40
