@@ -211,6 +211,9 @@ struct LearningRates {
   // > 0: the knots' translation steps (tracking's too) are the rotation's times this times the
   // scene scale; 0: the same number in scene units (IncEventGS).
   double pose_translation_depth = 0.0;
+  // Adam epsilon of the knots where lr.pose applies (initialisation, bundle adjustment); tracking
+  // keeps Adam's 1e-8.
+  double pose_epsilon = 1e-8;
   bool operator==(const LearningRates&) const = default;
 };
 

@@ -251,6 +251,10 @@ void visit_config(C& c, V& v) {
          "> 0: every stage's knot translation steps (tracking's included) are the rotation steps' times this times the "
          "scene scale (the Gaussians' median depth), so that at 1 both move a point at that depth about as far in the "
          "image; 0: the same number in scene units (IncEventGS)");
+  v.real("pose_epsilon", c.lr.pose_epsilon, {0, 1e6, true},
+         "Adam epsilon of the knots in the initialisation and bundle adjustment (tracking keeps 1e-8): near the "
+         "gradients' size (~1 on the tiny room) a component whose gradient is smaller steps in proportion to it, "
+         "where Adam's steps are about lr.pose whatever the pull");
 
   v.section("densify", "densification and pruning (3DGS rules)");
   v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "

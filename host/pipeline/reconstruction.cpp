@@ -449,8 +449,11 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       spec.shared_velocity && spec.first_knot >= 1 && spec.first_knot <= spec.last_knot && !tracking_oracle();
   const size_t anchor = spec.first_knot - 1;
   Eigen::Isometry3d velocity = Eigen::Isometry3d::Identity();
+  // Tracking's steps stay Adam's; the stages at lr.pose take lr.pose_epsilon.
+  settings.pose_epsilon = spec.motion_prior ? PoseAdamSettings{}.epsilon : config.lr.pose_epsilon;
   PoseAdamSettings velocity_settings = pose_adam.settings();
   velocity_settings.learning_rate = spec.pose_learning_rate;
+  velocity_settings.epsilon = settings.pose_epsilon;
   PoseAdam velocity_adam(velocity_settings);
   auto span_of = [&](size_t k) {
     return (trajectory.time(k) - trajectory.time(anchor)) / (trajectory.time(anchor + 1) - trajectory.time(anchor));

@@ -4,7 +4,9 @@
 // T <- Exp(-lr m_hat / (sqrt(v_hat) + eps)) T. Rotation (rad) and translation (scene units) share
 // the learning rate, as in IncEventGS, unless translation_scale says otherwise: Adam's steps are
 // about lr per component whatever the gradient's size, so with a shared rate a rotation step moves
-// a point at depth d about d times as far in the image as a translation step does.
+// a point at depth d about d times as far in the image as a translation step does. An epsilon near
+// the gradients' size makes the steps of the components whose gradient is smaller than that
+// proportional to it instead (SGD-like), where Adam's would be about lr whatever the pull.
 
 #include "host/geometry/se3.hpp"
 
@@ -27,7 +29,12 @@ class PoseAdam {
 
   // One step for pose `k` (state is created on first use). A non-finite gradient is skipped and
   // reported by returning false.
-  bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T, double learning_rate);
+  // `epsilon` overrides the settings' for this step: one pose's state serves stages that want
+  // different steps (tracking's, normalised; bundle adjustment's, see lr.pose_epsilon).
+  bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T, double learning_rate, double epsilon);
+  bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T, double learning_rate) {
+    return step(k, gradient, T, learning_rate, settings_.epsilon);
+  }
   bool step(size_t k, const Vector6d& gradient, Eigen::Isometry3d& T) {
     return step(k, gradient, T, settings_.learning_rate);
   }

@@ -144,7 +144,7 @@ TrainingStepReport SplatTrainer::step(std::span<const TrainingWindow> windows, K
   }
   for (size_t k = settings.first_knot; k <= settings.last_knot && k < trajectory.size(); ++k) {
     Eigen::Isometry3d T = trajectory.knot(k);
-    pose_adam.step(k, report.knot_gradients[k], T, settings.pose_learning_rate);
+    pose_adam.step(k, report.knot_gradients[k], T, settings.pose_learning_rate, settings.pose_epsilon);
     trajectory.set_knot(k, T);
   }
   return report;

@@ -47,6 +47,7 @@ struct TrainingStepSettings {
   // Knots [first_knot, last_knot] take a pose step (none when first_knot > last_knot).
   size_t first_knot = 1, last_knot = 0;
   double pose_learning_rate = 1e-4;
+  double pose_epsilon = PoseAdamSettings{}.epsilon;  // the knots' Adam epsilon for this step
   // Gaussian priors on knots, added to the loss as 1/2 xi^T precision xi with
   // xi = Log(T_knot mean^-1) ([rho; theta], the frame of the left perturbation; precision symmetric,
   // positive semi-definite): tracking's constant-velocity prior, bundle adjustment's smoothness.

@@ -1,4 +1,5 @@
-// Adam on SE(3) poses: converges on a pose-alignment objective and skips non-finite gradients.
+// Adam on SE(3) poses: converges on a pose-alignment objective, skips non-finite gradients, and
+// sizes its steps by the translation scale and the epsilon.
 
 #include "host/train/pose_adam.hpp"
 #include "tests/reference/reference_fixtures.hpp"
@@ -55,6 +56,37 @@ TEST(PoseAdam, TranslationScaleSizesTheTranslationSteps) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(moved[i], -std::copysign(1e-3 * scale, g[i]), 1e-7 * scale) << i;
     for (int i = 3; i < 6; ++i) EXPECT_NEAR(moved[i], -std::copysign(1e-3, g[i]), 1e-7) << i;
   }
+}
+
+TEST(PoseAdam, EpsilonMakesSmallGradientsStepInProportion) {
+  // lr.pose_epsilon: the first step is -lr g / (|g| + eps) per component. At eps 1 a component
+  // whose gradient is 1e-3 moves a thousandth of lr, one at 100 about lr; at Adam's 1e-8 both move lr.
+  // The override is per step: the same pose's state then steps with the settings' epsilon again.
+  host::Vector6d g;
+  g << 1e-3, -100.0, 0.5, -1e-3, 2.0, -0.25;
+  for (double epsilon : {1.0, 1e-8, 0.1}) {
+    host::PoseAdam adam({1e-3});
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    ASSERT_TRUE(adam.step(0, g, T, 1e-3, epsilon));
+    const host::Vector6d moved = host::se3_log(T);
+    for (int i = 0; i < 6; ++i) {
+      const double expected = -1e-3 * g[i] / (std::abs(g[i]) + epsilon);
+      EXPECT_NEAR(moved[i], expected, 1e-9 + 1e-6 * std::abs(expected)) << "epsilon " << epsilon << ", " << i;
+    }
+  }
+  // A constant gradient keeps m_hat = g and v_hat = g^2, so the second step, at the settings'
+  // epsilon, is -lr sign(g) on the moments the overridden first step left.
+  host::PoseAdam adam({1e-3});
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  ASSERT_TRUE(adam.step(0, g, T, 1e-3, 1.0));
+  ASSERT_TRUE(adam.step(0, g, T));
+  host::Vector6d first, second;
+  for (int i = 0; i < 6; ++i) {
+    first[i] = -1e-3 * g[i] / (std::abs(g[i]) + 1.0);
+    second[i] = -1e-3 * g[i] / (std::abs(g[i]) + 1e-8);
+  }
+  const Eigen::Isometry3d expected = host::perturb(second, host::perturb(first, Eigen::Isometry3d::Identity()));
+  EXPECT_LT(host::se3_log(T * expected.inverse()).norm(), 1e-12);
 }
 
 }  // namespace
