@@ -381,46 +381,41 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
   }
 }
 
-// tracking.oracle_free_final: the map is built at the truth as above, then the final bundle
-// adjustment moves the knots from the truth's, so the written knots leave the truth (a little, in
-// this quick schedule) where without it they are the truth's to the digit.
-TEST(CliRun, OracleFreeFinalMovesTheKnotsFromTheTruth) {
+// The map built at the truth (tracking.groundtruth_oracle), then a final bundle adjustment of 20
+// iterations free to move the knots from the truth's (tracking.oracle_free_final); `extra` adds
+// settings. Returns the largest distance of a written knot from the truth's (relative to the first).
+double largest_knot_offset_after_a_free_final(const std::string& extra) {
   TempDir dir;
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
                               " --set mapping.final_iterations=20 --set tracking.groundtruth_oracle=true"
-                              " --set tracking.oracle_free_final=true");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+                              " --set tracking.oracle_free_final=true" + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
   const host::Trajectory knots = host::read_tum(dir / "run/trajectory.txt");
   const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
-  ASSERT_GT(knots.size(), 5u);
+  EXPECT_GT(knots.size(), 5u);
   double largest = 0.0;
   for (size_t k = 1; k < knots.size(); ++k) {
     const Eigen::Isometry3d expected = truth.pose_at(knots[0].t).inverse(Eigen::Isometry) * truth.pose_at(knots[k].t);
     largest = std::max(largest, (knots[k].T_world_camera.translation() - expected.translation()).norm());
   }
+  return largest;
+}
+
+// tracking.oracle_free_final: the final bundle adjustment moves the knots from the truth's, so the
+// written knots leave the truth (a little, in this quick schedule) where without it they are the
+// truth's to the digit.
+TEST(CliRun, OracleFreeFinalMovesTheKnotsFromTheTruth) {
+  const double largest = largest_knot_offset_after_a_free_final("");
   EXPECT_GT(largest, 1e-5) << "the final adjustment moved no knot";
   EXPECT_LT(largest, 0.02) << "20 steps at lr.pose 1e-4 move a knot by millimetres";
 }
 
-// lr.pose_epsilon reaches the bundle adjustment's knots: the same free final adjustment as above
-// with an epsilon far above the gradients (0.1-30) steps each knot by lr |g| / eps ~ 3e-9 m, so
-// 20 steps leave every knot at the truth to well under the micrometre, where Adam's own epsilon
-// moves them by more than 1e-5 m (the test above).
+// lr.pose_epsilon reaches the bundle adjustment's knots: the same free final adjustment with an
+// epsilon far above the gradients (0.1-30) steps each knot by lr |g| / eps ~ 3e-9 m, so 20 steps
+// leave every knot at the truth to well under the micrometre, where Adam's own epsilon moves them
+// by more than 1e-5 m (the test above). Measured: 1.4e-8 m, the written file's precision.
 TEST(CliRun, PoseEpsilonSizesTheBundleAdjustmentsKnotSteps) {
-  TempDir dir;
-  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                              " --set mapping.final_iterations=20 --set tracking.groundtruth_oracle=true"
-                              " --set tracking.oracle_free_final=true --set lr.pose_epsilon=1e6");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const host::Trajectory knots = host::read_tum(dir / "run/trajectory.txt");
-  const host::Trajectory truth = host::read_tum(tiny_dataset() / "groundtruth.txt");
-  ASSERT_GT(knots.size(), 5u);
-  double largest = 0.0;
-  for (size_t k = 1; k < knots.size(); ++k) {
-    const Eigen::Isometry3d expected = truth.pose_at(knots[0].t).inverse(Eigen::Isometry) * truth.pose_at(knots[k].t);
-    largest = std::max(largest, (knots[k].T_world_camera.translation() - expected.translation()).norm());
-  }
-  // Measured: 1.4e-8 m, the written file's precision.
+  const double largest = largest_knot_offset_after_a_free_final(" --set lr.pose_epsilon=1e6");
   EXPECT_LT(largest, 1e-6) << "an epsilon of 1e6 should leave the knots at the truth; the largest moved " << largest;
 }
 
