@@ -1,7 +1,8 @@
-// e2egs eval: trajectory accuracy (ATE, as evo_ape) and novel-view quality (PSNR raw and with
-// EventNeRF's colour correction, SSIM) of a reconstruction against ground truth.
+// e2egs eval: trajectory accuracy (ATE, as evo_ape), novel-view quality (PSNR raw and with
+// EventNeRF's colour correction, SSIM) and rendered depth of a reconstruction against ground truth.
 
 #include "host/eval/ate_json.hpp"
+#include "host/eval/depth_eval.hpp"
 #include "host/eval/image_eval.hpp"
 #include "host/eval/trajectory_metrics.hpp"
 #include "host/geometry/trajectory.hpp"
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -26,9 +28,9 @@ namespace {
 constexpr size_t kReportFrames = 8;
 
 struct EvalOptions {
-  std::filesystem::path est, gt, renders, frames, json, report;
+  std::filesystem::path est, gt, renders, frames, depths, depth_frames, json, report;
   std::string align = "sim3";
-  double max_dt = 0.01;
+  double max_dt = 0.01, depth_scale = 1.0;
 };
 
 nlohmann::json trajectory_json(const EvalOptions& o, const host::Trajectory& est, const host::Trajectory& gt,
@@ -72,6 +74,39 @@ nlohmann::json images_json(const EvalOptions& o, const std::filesystem::path& re
           {"per_frame", frames}};
 }
 
+nlohmann::json depths_json(const EvalOptions& o, const std::filesystem::path& render_list,
+                           const host::DepthEvaluation& e) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (const host::DepthFrameScore& f : e.frames)
+    frames.push_back({{"t", f.t_render},
+                      {"t_groundtruth", f.t_groundtruth},
+                      {"render", f.render.string()},
+                      {"groundtruth", f.groundtruth.string()},
+                      {"pixels", f.pixels},
+                      {"median_relative_error", f.median_relative_error},
+                      {"best_scale", f.best_scale},
+                      {"median_relative_error_best_scale", f.median_relative_error_best},
+                      {"plane_median_relative_error", f.plane_median_relative_error},
+                      {"inverse_depth_correlation", f.inverse_depth_correlation}});
+  return {{"renders", render_list.string()},
+          {"frames", o.depth_frames.string()},
+          {"max_dt", o.max_dt},
+          {"scale", e.scale},
+          {"render_count", e.renders},
+          {"frame_count", e.groundtruth_frames},
+          {"matched", e.matched},
+          {"median_relative_error", e.median_relative_error},
+          {"median_relative_error_best_scale", e.median_relative_error_best},
+          {"plane_median_relative_error", e.plane_median_relative_error},
+          {"inverse_depth_correlation", e.inverse_depth_correlation},
+          {"per_frame", frames}};
+}
+
+std::filesystem::path listed_in(const std::filesystem::path& folder_or_list, const char* list_name) {
+  std::error_code ec;
+  return std::filesystem::is_directory(folder_or_list, ec) ? folder_or_list / list_name : folder_or_list;
+}
+
 void write_text(const std::filesystem::path& path, const std::string& text) {
   host::write_atomically(path, [&](const std::filesystem::path& temporary) {
     std::FILE* f = std::fopen(temporary.c_str(), "w");
@@ -86,12 +121,18 @@ void run_eval(const EvalOptions& o) {
   using host::InputError;
   const bool trajectory = !o.est.empty() || !o.gt.empty();
   const bool images = !o.renders.empty() || !o.frames.empty();
-  if (!trajectory && !images)
-    throw InputError("nothing to evaluate: give --est and --gt (trajectory), --renders and --frames (images), or both");
+  const bool depths = !o.depths.empty() || !o.depth_frames.empty();
+  if (!trajectory && !images && !depths)
+    throw InputError("nothing to evaluate: give --est and --gt (trajectory), --renders and --frames (images), "
+                     "--depths and --depth-frames (depth), or several");
   if (trajectory && (o.est.empty() || o.gt.empty()))
     throw InputError(o.est.empty() ? "--gt needs --est" : "--est needs --gt");
   if (images && (o.renders.empty() || o.frames.empty()))
     throw InputError(o.renders.empty() ? "--frames needs --renders" : "--renders needs --frames");
+  if (depths && (o.depths.empty() || o.depth_frames.empty()))
+    throw InputError(o.depths.empty() ? "--depth-frames needs --depths" : "--depths needs --depth-frames");
+  if (!(o.depth_scale > 0 && std::isfinite(o.depth_scale)))
+    throw InputError(fmt::format("--depth-scale must be positive and finite, got {}", o.depth_scale));
   if (!(o.max_dt >= 0)) throw InputError(fmt::format("--max-dt must be >= 0, got {}", o.max_dt));
   const host::Alignment alignment = host::parse_alignment(o.align);
   if (!o.json.empty()) host::check_writable(o.json);
@@ -117,9 +158,7 @@ void run_eval(const EvalOptions& o) {
     host::add_trajectory_evaluation(report, a);
   }
   if (images) {
-    std::error_code ec;
-    const std::filesystem::path list =
-        std::filesystem::is_directory(o.renders, ec) ? o.renders / "images.txt" : o.renders;
+    const std::filesystem::path list = listed_in(o.renders, "images.txt");
     const host::ImageEvaluation e = host::evaluate_renders(list, o.frames, o.max_dt);
     fmt::print("images: {} renders matched within {} s (renders {}, ground-truth frames {})\n", e.matched, o.max_dt,
                e.renders, e.groundtruth_frames);
@@ -139,6 +178,24 @@ void run_eval(const EvalOptions& o) {
                                {{}, f.groundtruth}});
     }
   }
+  if (depths) {
+    const std::filesystem::path list = listed_in(o.depths, "depth.txt");
+    const host::DepthEvaluation e = host::evaluate_depths(list, o.depth_frames, o.depth_scale, o.max_dt);
+    fmt::print("depth: {} renders matched within {} s (renders {}, ground-truth depths {})\n", e.matched, o.max_dt,
+               e.renders, e.groundtruth_frames);
+    fmt::print("median relative error {:.4f} at scale {:.6g}, {:.4f} at each frame's best scale; a plane at the "
+               "median true depth {:.4f}; inverse-depth correlation {:.4f} (means over frames)\n",
+               e.median_relative_error, e.scale, e.median_relative_error_best, e.plane_median_relative_error,
+               e.inverse_depth_correlation);
+    json["depths"] = depths_json(o, list, e);
+    report.metrics.emplace_back("depth frames matched", fmt::format("{}", e.matched));
+    report.metrics.emplace_back(fmt::format("depth, median relative error at scale {:.4g}", e.scale),
+                                fmt::format("{:.4f}", e.median_relative_error));
+    report.metrics.emplace_back("depth, median relative error at each frame's best scale",
+                                fmt::format("{:.4f}", e.median_relative_error_best));
+    report.metrics.emplace_back("depth, a plane at the median true depth", fmt::format("{:.4f}", e.plane_median_relative_error));
+    report.metrics.emplace_back("inverse-depth correlation", fmt::format("{:.4f}", e.inverse_depth_correlation));
+  }
   if (!o.json.empty()) write_text(o.json, json.dump(2) + "\n");
   if (!o.report.empty()) {
     report.title = "E2EGS evaluation";
@@ -150,7 +207,8 @@ void run_eval(const EvalOptions& o) {
 
 void register_eval(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  auto* command = app.add_subcommand("eval", "Trajectory error (ATE) and render quality (PSNR, SSIM) against ground truth");
+  auto* command =
+      app.add_subcommand("eval", "Trajectory error (ATE), render quality (PSNR, SSIM) and depth against ground truth");
   command->footer(
       "Trajectory: TUM files; poses paired by nearest timestamp within --max-dt (evo's association),\n"
       "positions aligned by Umeyama (sim3: rotation, translation, scale, as IncEventGS reports), and\n"
@@ -160,13 +218,22 @@ void register_eval(CLI::App& app) {
       "will) or such a list. Renders are paired with frames by nearest timestamp; PSNR raw and after\n"
       "EventNeRF's linear colour correction (one fit over all pairs in log(x^2.2 + 0.1)), SSIM (11x11\n"
       "Gaussian, sigma 1.5, valid windows). PSNR of identical images is capped at 100 dB.\n"
-      "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp.");
+      "Depth: --depths is a folder with a depth.txt (what 'e2egs render --depth' writes) or such a\n"
+      "list, --depth-frames the ground truth's depth.txt (the simulator's); per pair the median\n"
+      "relative error at --depth-scale (the trajectory's Sim(3) scale puts the map in the ground\n"
+      "truth's units) and at the frame's best scale, a plane at the median true depth for reference,\n"
+      "and the correlation of inverse depths; pixels where both depths are positive and finite.\n"
+      "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp, host/eval/depth_eval.hpp.");
   command->add_option("--est", o->est, "Estimated trajectory (TUM)");
   command->add_option("--gt", o->gt, "Ground-truth trajectory (TUM)");
   command->add_option("--align", o->align, "Alignment: se3, sim3 or none")->capture_default_str();
   command->add_option("--max-dt", o->max_dt, "Largest timestamp difference of a pair, seconds")->capture_default_str();
   command->add_option("--renders", o->renders, "Folder of renders with an images.txt (or the list itself)");
   command->add_option("--frames", o->frames, "Ground-truth images.txt");
+  command->add_option("--depths", o->depths, "Folder of depth renders with a depth.txt (or the list itself)");
+  command->add_option("--depth-frames", o->depth_frames, "Ground-truth depth.txt");
+  command->add_option("--depth-scale", o->depth_scale, "Scale applied to the rendered depths (e.g. the Sim(3) scale)")
+      ->capture_default_str();
   command->add_option("--json", o->json, "Write every number (with per-pose and per-frame values) as JSON");
   command->add_option("--report", o->report, "Write a self-contained HTML report (plots, metrics, image pairs)");
   command->callback([o] { run_eval(*o); });

@@ -123,6 +123,42 @@ TEST(CliEval, ImagesPsnrSsimWithColourCorrection) {
   EXPECT_TRUE(has(both.output, "ATE rmse") && has(both.output, "SSIM")) << both.output;
 }
 
+// A tilted wall's depth at 0 and 0.1 s and a render of it at half the metric scale, 1 ms late.
+void write_depths(const TempDir& dir) {
+  std::filesystem::create_directories(dir / "seq/depth");
+  std::filesystem::create_directories(dir / "run/depth");
+  std::vector<float> d(40 * 30);
+  for (size_t i = 0; i < d.size(); ++i) d[i] = 2.0f + 0.05f * float(i % 40) + 0.02f * float(i / 40);
+  host::write_image(dir / "seq/depth/d0.exr", 40, 30, 1, d);
+  host::write_image(dir / "seq/depth/d1.exr", 40, 30, 1, d);
+  for (float& v : d) v *= 0.5f;
+  host::write_image(dir / "run/depth/depth_000000.exr", 40, 30, 1, d);
+  dir.write("seq/depth.txt", "# timestamp filename\n0.0 depth/d0.exr\n0.1 depth/d1.exr\n");
+  dir.write("run/depth/depth.txt", "0.101 depth_000000.exr\n");
+}
+
+TEST(CliEval, DepthAtTheGivenScaleAndEachFramesBest) {
+  TempDir dir;
+  write_depths(dir);
+  const std::string args = "eval --depths " + (dir / "run/depth").string() + " --depth-frames " +
+                           (dir / "seq/depth.txt").string() + " --json " + (dir / "depth.json").string();
+  const CliResult r = run_cli(args + " --depth-scale 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "depth: 1 renders matched")) << r.output;
+  EXPECT_TRUE(has(r.output, "inverse-depth correlation 1.0000")) << r.output;
+  const nlohmann::json j = read_json(dir / "depth.json")["depths"];
+  EXPECT_EQ(j["matched"], 1);
+  EXPECT_EQ(j["scale"], 2.0);
+  EXPECT_NEAR(j["median_relative_error"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(j["per_frame"][0]["best_scale"].get<double>(), 2.0, 1e-6);
+  EXPECT_EQ(j["per_frame"][0]["pixels"], 1200);
+  EXPECT_GT(j["plane_median_relative_error"].get<double>(), 0.05);
+  EXPECT_FALSE(j.contains("trajectory"));
+  const CliResult unscaled = run_cli(args);
+  ASSERT_EQ(unscaled.exit_code, 0) << unscaled.output;
+  EXPECT_TRUE(has(unscaled.output, "median relative error 0.5000 at scale 1")) << unscaled.output;
+}
+
 TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
   TempDir dir;
   write_frames(dir);
@@ -153,6 +189,13 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
       {"eval --renders " + (dir / "run/missing.txt").string() + frames + json, "nothing.png"},
       {"eval --renders " + (dir / "run/big.txt").string() + frames + json, "is 80x60 but frame"},
       {"eval --renders " + (dir / "run").string() + " --frames " + (dir / "seq/none.txt").string() + json, "none.txt"},
+      {"eval --depths " + (dir / "run").string() + json, "--depths needs --depth-frames"},
+      {"eval --depth-frames " + (dir / "seq/images.txt").string() + json, "--depth-frames needs --depths"},
+      {"eval --depth-scale 0 --depths " + (dir / "run/images.txt").string() + " --depth-frames " +
+           (dir / "seq/images.txt").string() + json,
+       "--depth-scale must be positive"},
+      {"eval --depths " + (dir / "run/big.txt").string() + " --depth-frames " + (dir / "seq/images.txt").string() + json,
+       "is 80x60 but ground truth"},
       {"eval --est " + f.est.string() + " --gt " + f.gt.string() + " --json " + (dir / "no/dir/x.json").string(),
        "does not exist"},
   };
