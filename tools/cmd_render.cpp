@@ -98,14 +98,6 @@ void check_inputs_outside(const RenderOptions& o) {
   }
 }
 
-// Expected depth: the composited sum of z alpha T over the alpha it was composited with.
-std::vector<float> expected_depth(const host::SplatImages& images) {
-  std::vector<float> depth(images.depth.size(), 0.0f);
-  for (size_t i = 0; i < depth.size(); ++i)
-    if (images.alpha[i] > 0) depth[i] = images.depth[i] / images.alpha[i];
-  return depth;
-}
-
 // Ends the carriage-return progress line however the loop ends, so that what follows (the
 // summary, an error) starts on a line of its own; after Ctrl-C the handler's message has.
 class ProgressLine {
@@ -170,7 +162,7 @@ void run_render(const RenderOptions& o) {
       host::write_image(staging / renders.back().second, size.width, size.height, 1, images.intensity);
       if (o.depth) {
         depths.emplace_back(t, fmt::format("depth_{:06d}.exr", i));
-        host::write_image(staging / depths.back().second, size.width, size.height, 1, expected_depth(images));
+        host::write_image(staging / depths.back().second, size.width, size.height, 1, host::expected_depth(images));
       }
     }
     host::write_frame_list(staging / "images.txt", renders);

@@ -225,6 +225,7 @@ int run(const RunOptions& o) {
   run_context.data = o.data.string();
   run_context.groundtruth = data.groundtruth;
   run_context.frame_list = data.frame_list;
+  run_context.depth_list = data.depth_list;
   int status = 0;
   try {
     reconstruction.run(

@@ -200,4 +200,11 @@ std::vector<shared::ProjectedGaussian> SplatRenderer::download_projected(const S
   return engine::download<shared::ProjectedGaussian>(context_, frame.projected(), count);
 }
 
+std::vector<float> expected_depth(const SplatImages& images) {
+  std::vector<float> depth(images.depth.size(), 0.0f);
+  for (size_t i = 0; i < depth.size(); ++i)
+    if (images.alpha[i] > 0) depth[i] = images.depth[i] / images.alpha[i];
+  return depth;
+}
+
 }  // namespace e2egs::host

@@ -38,6 +38,10 @@ struct SplatImages {
   std::vector<uint32_t> last_entry;  // one past the last list entry each pixel used
 };
 
+// Expected depth per pixel: the composited z (images.depth) over the alpha it was composited with;
+// 0 where nothing was hit (alpha 0).
+std::vector<float> expected_depth(const SplatImages& images);
+
 // One render's device state: per-Gaussian projection, tile lists and the image planes.
 class SplatFrame {
  public:

@@ -1,6 +1,7 @@
 #include "host/pipeline/run_outputs.hpp"
 
 #include "host/eval/ate_json.hpp"
+#include "host/eval/depth_eval.hpp"
 #include "host/eval/frame_list.hpp"
 #include "host/eval/image_eval.hpp"
 #include "host/eval/trajectory_metrics.hpp"
@@ -118,6 +119,7 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
 
   const Trajectory estimate = reconstruction.trajectory().camera_to_world();
   for (const StampedPose& p : estimate.poses()) report.estimate.push_back(p.T_world_camera.translation());
+  double sim3_scale = 1.0;  // puts the map's depth in the ground truth's units
   if (context.groundtruth && !context.groundtruth->empty()) {
     json ate;
     for (Alignment a : {Alignment::Se3, Alignment::Sim3}) {
@@ -125,6 +127,7 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
         const AteResult r = compute_ate(estimate, *context.groundtruth, {a, 0.01});
         ate[std::string(alignment_name(a))] = ate_summary_json(r);
         if (a == Alignment::Sim3) {
+          sim3_scale = r.scale;
           report.estimate.clear();
           add_trajectory_evaluation(report, r);
         } else {
@@ -140,11 +143,11 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
   }
 
   // Renders at the ground-truth frame times inside the trajectory's span.
+  const double t_begin = reconstruction.boundaries().front(), t_end = reconstruction.boundaries().back();
   if (!context.frame_list.empty() && fs::exists(context.frame_list)) {
     const auto frames = read_frame_list(context.frame_list);
     fs::create_directories(out / "renders");
     std::vector<std::pair<double, std::string>> listed;
-    const double t_begin = reconstruction.boundaries().front(), t_end = reconstruction.boundaries().back();
     for (const ListedFrame& f : frames) {
       if (f.t < t_begin || f.t > t_end) continue;
       const SplatImages view = reconstruction.render_at(f.t);
@@ -166,6 +169,37 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
         report.metrics.push_back({"PSNR (raw)", fmt::format("{:.2f} dB", eval.psnr)});
       } catch (const InputError& e) {
         metrics["images"] = {{"error", e.what()}};
+      }
+    }
+  }
+
+  // The map's expected depth at the ground-truth depth frames: events teach depth weakly, and this
+  // says how much of it the map holds (docs/reconstruction-log.md).
+  if (!context.depth_list.empty() && fs::exists(context.depth_list)) {
+    fs::create_directories(out / "renders");
+    std::vector<std::pair<double, std::string>> listed;
+    for (const ListedFrame& f : read_frame_list(context.depth_list)) {
+      if (f.t < t_begin || f.t > t_end) continue;
+      const SplatImages view = reconstruction.render_at(f.t);
+      const std::string name = fmt::format("depth_{:06d}.exr", listed.size());
+      write_image(out / "renders" / name, view.width, view.height, 1, expected_depth(view));
+      listed.push_back({f.t, name});
+    }
+    if (!listed.empty()) {
+      write_frame_list(out / "renders" / "depth.txt", listed);
+      try {
+        const DepthEvaluation eval = evaluate_depths(out / "renders" / "depth.txt", context.depth_list, sim3_scale);
+        metrics["depth"] = {{"matched", eval.matched},
+                            {"scale", eval.scale},
+                            {"median_relative_error", eval.median_relative_error},
+                            {"median_relative_error_best_scale", eval.median_relative_error_best},
+                            {"plane_median_relative_error", eval.plane_median_relative_error},
+                            {"inverse_depth_correlation", eval.inverse_depth_correlation}};
+        report.metrics.push_back({"depth, median relative error (each frame's best scale; a plane)",
+                                  fmt::format("{:.1f}% ({:.1f}%)", 100 * eval.median_relative_error_best,
+                                              100 * eval.plane_median_relative_error)});
+      } catch (const InputError& e) {
+        metrics["depth"] = {{"error", e.what()}};
       }
     }
   }

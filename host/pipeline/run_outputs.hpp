@@ -3,8 +3,9 @@
 //   trajectory.txt   TUM, camera-to-world at the knot times (evo reads it)
 //   gaussians.ply    3DGS layout (splat viewers open it)
 //   config.toml      the configuration in use
-//   renders/         the scene at the ground-truth frame times, with images.txt
-//   metrics.json     ATE (SE(3) and Sim(3)), PSNR / SSIM, times, counts
+//   renders/         the scene at the ground-truth frame times, with images.txt; with ground-truth
+//                    depth frames also its expected depth there (depth_*.exr, depth.txt)
+//   metrics.json     ATE (SE(3) and Sim(3)), PSNR / SSIM, the map's depth error, times, counts
 //   report.html      trajectories, ATE over time, loss curves, renders beside frames
 // (log.txt and dumps/ are written while it runs.)
 
@@ -24,6 +25,7 @@ struct RunContext {
   std::string data;
   std::optional<Trajectory> groundtruth;  // camera-to-world
   std::filesystem::path frame_list;        // images.txt of ground-truth frames; empty: none
+  std::filesystem::path depth_list;        // depth.txt of ground-truth depth frames; empty: none
   double wall_seconds = 0.0;
   std::string status = "complete";         // "complete", "interrupted", "diverged: ..."
 };

@@ -522,7 +522,7 @@ TEST(CliRun, TinyRoomRegression) {
                               " --preset tiny --quiet --seed 1 --dump-every 200");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* file : {"trajectory.txt", "gaussians.ply", "config.toml", "log.txt", "metrics.json", "report.html",
-                           "renders/images.txt"})
+                           "renders/images.txt", "renders/depth.txt"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
   EXPECT_FALSE(fs::is_empty(out / "dumps"));
   const nlohmann::json m = nlohmann::json::parse(read_text(out / "metrics.json"));
@@ -569,6 +569,15 @@ TEST(CliRun, TinyRoomRegression) {
   EXPECT_LT(m["ate"]["se3"]["rmse"].get<double>(), kAteSe3Limit);
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
+  // The map's depth at the simulator's depth frames, scored at the path's Sim(3) scale and at each
+  // frame's best. Measured: median relative error 0.200 and 0.151, a plane at the median true depth
+  // 0.071, inverse-depth correlation 0.16: the map holds little depth (docs/reconstruction-log.md).
+  // The limit guards against a map that loses what depth it has.
+  ASSERT_TRUE(m.contains("depth") && m["depth"].contains("matched")) << m.dump(2);
+  EXPECT_GE(m["depth"]["matched"].get<int>(), 8) << m["depth"].dump();
+  EXPECT_DOUBLE_EQ(m["depth"]["scale"].get<double>(), m["ate"]["sim3"]["scale"].get<double>());
+  EXPECT_LT(m["depth"]["median_relative_error_best_scale"].get<double>(), 0.3) << m["depth"].dump();
+  EXPECT_GT(m["depth"]["plane_median_relative_error"].get<double>(), 0.0) << m["depth"].dump();
 }
 
 }  // namespace
