@@ -193,7 +193,8 @@ void run_eval(const EvalOptions& o) {
                                 fmt::format("{:.4f}", e.median_relative_error));
     report.metrics.emplace_back("depth, median relative error at each frame's best scale",
                                 fmt::format("{:.4f}", e.median_relative_error_best));
-    report.metrics.emplace_back("depth, a plane at the median true depth", fmt::format("{:.4f}", e.plane_median_relative_error));
+    report.metrics.emplace_back("depth, a plane at the median true depth",
+                                fmt::format("{:.4f}", e.plane_median_relative_error));
     report.metrics.emplace_back("inverse-depth correlation", fmt::format("{:.4f}", e.inverse_depth_correlation));
   }
   if (!o.json.empty()) write_text(o.json, json.dump(2) + "\n");

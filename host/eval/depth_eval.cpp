@@ -1,7 +1,6 @@
 #include "host/eval/depth_eval.hpp"
 
 #include "host/eval/frame_list.hpp"
-#include "host/geometry/trajectory.hpp"
 #include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
 
@@ -13,14 +12,10 @@
 namespace e2egs::host {
 namespace {
 
-std::string where(const std::filesystem::path& list, const ListedFrame& frame) {
-  return fmt::format("{}:{} ({})", list.string(), frame.line, frame.path.string());
-}
-
 Image read_depth(const std::filesystem::path& list, const ListedFrame& frame) {
   Image image = read_image(frame.path);
   if (image.size.channels != 1)
-    throw InputError(fmt::format("depth {} has {} channels, not one", where(list, frame), image.size.channels));
+    throw InputError(fmt::format("depth {} has {} channels, not one", where_listed(list, frame), image.size.channels));
   return image;
 }
 
@@ -61,7 +56,8 @@ DepthFrameScore score(const Image& render, const Image& truth, double scale) {
   s.pixels = d.size();
   if (d.empty()) return s;
   std::vector<double> ratio(d.size()), inverse(d.size()), inverse_true(d.size());
-  for (size_t i = 0; i < d.size(); ++i) ratio[i] = d_true[i] / d[i], inverse[i] = 1 / d[i], inverse_true[i] = 1 / d_true[i];
+  for (size_t i = 0; i < d.size(); ++i)
+    ratio[i] = d_true[i] / d[i], inverse[i] = 1 / d[i], inverse_true[i] = 1 / d_true[i];
   s.median_relative_error = median_relative_error(d, d_true, scale);
   s.best_scale = median(std::move(ratio));
   s.median_relative_error_best = median_relative_error(d, d_true, s.best_scale);
@@ -80,10 +76,7 @@ DepthEvaluation evaluate_depths(const std::filesystem::path& render_list, const 
   if (!(max_dt >= 0.0)) throw InputError(fmt::format("max_dt must be >= 0, got {}", max_dt));
   const std::vector<ListedFrame> renders = read_frame_list(render_list);
   const std::vector<ListedFrame> frames = read_frame_list(frame_list);
-  std::vector<double> render_times, frame_times;
-  for (const ListedFrame& f : renders) render_times.push_back(f.t);
-  for (const ListedFrame& f : frames) frame_times.push_back(f.t);
-  const auto pairs = associate(frame_times, render_times, max_dt);
+  const auto pairs = associate_frames(frames, renders, max_dt);
   if (pairs.empty())
     throw InputError(fmt::format("no depth render in {} lies within max_dt = {} s of a ground-truth depth in {}",
                                  render_list.string(), max_dt, frame_list.string()));
@@ -95,9 +88,9 @@ DepthEvaluation evaluate_depths(const std::filesystem::path& render_list, const 
   for (const auto& [g, r] : pairs) {
     const Image render = read_depth(render_list, renders[r]), truth = read_depth(frame_list, frames[g]);
     if (render.size.width != truth.size.width || render.size.height != truth.size.height)
-      throw InputError(fmt::format("depth {} is {}x{} but ground truth {} is {}x{}", where(render_list, renders[r]),
-                                   render.size.width, render.size.height, where(frame_list, frames[g]),
-                                   truth.size.width, truth.size.height));
+      throw InputError(fmt::format("depth {} is {}x{} but ground truth {} is {}x{}",
+                                   where_listed(render_list, renders[r]), render.size.width, render.size.height,
+                                   where_listed(frame_list, frames[g]), truth.size.width, truth.size.height));
     DepthFrameScore s = score(render, truth, scale);
     if (s.pixels == 0) continue;
     s.t_render = renders[r].t;

@@ -1,6 +1,7 @@
 #include "host/eval/frame_list.hpp"
 
 #include "host/geometry/numeric_text.hpp"
+#include "host/geometry/trajectory.hpp"
 #include "host/io/atomic_write.hpp"
 #include "host/io/input_error.hpp"
 #include "host/io/mapped_file.hpp"
@@ -41,6 +42,18 @@ void write_frame_list(const std::filesystem::path& list, const std::vector<std::
     const bool failed = std::ferror(f) != 0;
     if (std::fclose(f) != 0 || failed) throw_in_file(list, fmt::format("cannot write: {}", std::strerror(errno)));
   });
+}
+
+std::vector<std::pair<size_t, size_t>> associate_frames(const std::vector<ListedFrame>& frames,
+                                                        const std::vector<ListedFrame>& renders, double max_dt) {
+  std::vector<double> frame_times, render_times;
+  for (const ListedFrame& f : frames) frame_times.push_back(f.t);
+  for (const ListedFrame& f : renders) render_times.push_back(f.t);
+  return associate(frame_times, render_times, max_dt);
+}
+
+std::string where_listed(const std::filesystem::path& list, const ListedFrame& frame) {
+  return fmt::format("{}:{} ({})", list.string(), frame.line, frame.path.string());
 }
 
 }  // namespace e2egs::host

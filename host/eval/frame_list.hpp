@@ -27,4 +27,12 @@ std::vector<ListedFrame> read_frame_list(const std::filesystem::path& list);
 // The same layout written atomically, paths as given (callers pass them relative to the list).
 void write_frame_list(const std::filesystem::path& list, const std::vector<std::pair<double, std::string>>& frames);
 
+// (index into `frames`, index into `renders`) pairs by nearest timestamp within max_dt, as evo
+// associates trajectories (host/geometry/trajectory.hpp), in the frames' time order.
+std::vector<std::pair<size_t, size_t>> associate_frames(const std::vector<ListedFrame>& frames,
+                                                        const std::vector<ListedFrame>& renders, double max_dt);
+
+// "list:line (path)", how error messages name a listed image.
+std::string where_listed(const std::filesystem::path& list, const ListedFrame& frame);
+
 }  // namespace e2egs::host

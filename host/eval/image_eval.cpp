@@ -1,7 +1,6 @@
 #include "host/eval/image_eval.hpp"
 
 #include "host/eval/frame_list.hpp"
-#include "host/geometry/trajectory.hpp"
 #include "host/io/input_error.hpp"
 
 #include <fmt/format.h>
@@ -16,20 +15,17 @@ std::string span_text(const std::vector<ListedFrame>& frames) {
   return fmt::format("{} over [{:.6f}, {:.6f}] s", frames.size(), frames.front().t, frames.back().t);
 }
 
-std::string where(const std::filesystem::path& list, const ListedFrame& frame) {
-  return fmt::format("{}:{} ({})", list.string(), frame.line, frame.path.string());
-}
-
 // Both images of a pair, clamped, in a common channel count.
 std::pair<Image, Image> load_pair(const std::filesystem::path& render_list, const ListedFrame& render,
                                   const std::filesystem::path& frame_list, const ListedFrame& frame) {
   Image r = clamp_unit(read_image(render.path)), g = clamp_unit(read_image(frame.path));
   if (r.size.width != g.size.width || r.size.height != g.size.height)
-    throw InputError(fmt::format("render {} is {}x{} but frame {} is {}x{}", where(render_list, render), r.size.width,
-                                 r.size.height, where(frame_list, frame), g.size.width, g.size.height));
+    throw InputError(fmt::format("render {} is {}x{} but frame {} is {}x{}", where_listed(render_list, render),
+                                 r.size.width, r.size.height, where_listed(frame_list, frame), g.size.width,
+                                 g.size.height));
   if (r.size.width < 11 || r.size.height < 11)
-    throw InputError(fmt::format("render {} is {}x{}, smaller than the 11x11 SSIM window", where(render_list, render),
-                                 r.size.width, r.size.height));
+    throw InputError(fmt::format("render {} is {}x{}, smaller than the 11x11 SSIM window",
+                                 where_listed(render_list, render), r.size.width, r.size.height));
   if (r.size.channels != g.size.channels) {
     r = to_grayscale(r);
     g = to_grayscale(g);
@@ -44,10 +40,7 @@ ImageEvaluation evaluate_renders(const std::filesystem::path& render_list, const
   if (!(max_dt >= 0.0)) throw InputError(fmt::format("max_dt must be >= 0, got {}", max_dt));
   const std::vector<ListedFrame> renders = read_frame_list(render_list);
   const std::vector<ListedFrame> frames = read_frame_list(frame_list);
-  std::vector<double> render_times, frame_times;
-  for (const ListedFrame& f : renders) render_times.push_back(f.t);
-  for (const ListedFrame& f : frames) frame_times.push_back(f.t);
-  const auto pairs = associate(frame_times, render_times, max_dt);
+  const auto pairs = associate_frames(frames, renders, max_dt);
   if (pairs.empty())
     throw InputError(fmt::format("no render lies within max_dt = {} s of a ground-truth frame (renders in {}: {}; "
                                  "frames in {}: {})",

@@ -34,7 +34,8 @@ double brute_median(std::vector<double> v) {
 void write_pair(const TempDir& dir, const std::vector<float>& render) {
   std::filesystem::create_directories(dir / "gt");
   std::filesystem::create_directories(dir / "run");
-  for (int k = 0; k < 3; ++k) host::write_image(dir / ("gt/d" + std::to_string(k) + ".exr"), kWidth, kHeight, 1, true_depth());
+  for (int k = 0; k < 3; ++k)
+    host::write_image(dir / ("gt/d" + std::to_string(k) + ".exr"), kWidth, kHeight, 1, true_depth());
   dir.write("gt/depth.txt", "# timestamp filename\n0.0 d0.exr\n0.05 d1.exr\n0.1 d2.exr\n");
   host::write_image(dir / "run/depth_000000.exr", kWidth, kHeight, 1, render);
   dir.write("run/depth.txt", "0.051 depth_000000.exr\n7.0 depth_000000.exr\n");

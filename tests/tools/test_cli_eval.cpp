@@ -194,7 +194,8 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
       {"eval --depth-scale 0 --depths " + (dir / "run/images.txt").string() + " --depth-frames " +
            (dir / "seq/images.txt").string() + json,
        "--depth-scale must be positive"},
-      {"eval --depths " + (dir / "run/big.txt").string() + " --depth-frames " + (dir / "seq/images.txt").string() + json,
+      {"eval --depths " + (dir / "run/big.txt").string() + " --depth-frames " + (dir / "seq/images.txt").string() +
+           json,
        "is 80x60 but ground truth"},
       {"eval --est " + f.est.string() + " --gt " + f.gt.string() + " --json " + (dir / "no/dir/x.json").string(),
        "does not exist"},
