@@ -159,6 +159,9 @@ Dataset read_dataset(const RunOptions& o) {
   const fs::path frames = o.frames.empty() ? beside(o.data, "images.txt") : o.frames;
   if (fs::exists(frames)) d.frame_list = frames;
   if (const fs::path depths = beside(o.data, "depth.txt"); fs::exists(depths)) d.depth_list = depths;
+  // Read now so that a malformed list fails with its file and line before the run, not after it.
+  for (const fs::path& list : {d.frame_list, d.depth_list})
+    if (!list.empty()) host::read_frame_list(list);
   return d;
 }
 

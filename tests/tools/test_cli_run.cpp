@@ -71,6 +71,21 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
     EXPECT_TRUE(has(r.output, c.expect)) << c.args << ": " << r.output;
     EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
   }
+  // Malformed frame and depth lists beside the events fail before the run, naming file and line.
+  for (const char* list : {"images.txt", "depth.txt"}) {
+    const fs::path copy = dir / (std::string("with_bad_") + list);
+    fs::create_directories(copy);
+    for (const char* file : {"events.txt", "calib.txt", "groundtruth.txt", "images.txt", "frames", "depth.txt", "depth"})
+      if (file != std::string(list)) fs::create_symlink(data / file, copy / file);
+    const bool frames = list == std::string("images.txt");
+    dir.write(copy.filename().string() + "/" + list,
+              frames ? "0.0 frames/frame_000000.png\n0.05\n" : "0.0 depth/depth_000000.exr\n0.05\n");
+    const CliResult r = run_cli("run --data " + copy.string() + " --out " + (dir / "o6").string() + kQuick);
+    EXPECT_NE(r.exit_code, 0) << list;
+    EXPECT_TRUE(has(r.output, std::string(list) + ":2")) << r.output;
+    EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o6/trajectory.txt")) << list;
+  }
   // An existing, non-empty output folder is not overwritten without --force.
   dir.write("taken/keep.txt", "mine");
   const CliResult taken = run_cli("run --data " + data.string() + " --out " + (dir / "taken").string() + kQuick);
