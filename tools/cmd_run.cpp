@@ -290,9 +290,10 @@ void register_run(CLI::App& app) {
   auto* command = app.add_subcommand("run", "Reconstruct a scene and the camera trajectory from events alone");
   command->footer(
       "Writes DIR/: trajectory.txt (TUM, camera-to-world), gaussians.ply (3DGS), config.toml, log.txt,\n"
-      "renders/ (at the ground-truth frame times), dumps/ (--dump-every), metrics.json, report.html.\n"
+      "renders/ (at the ground-truth frame times; the map's depth too at those of a depth.txt beside\n"
+      "the events), dumps/ (--dump-every), metrics.json, report.html.\n"
       "Beside the events it reads calib.txt, and when present groundtruth.txt (or the Replica traj.txt with\n"
-      "poses_ts.txt) and images.txt.");
+      "poses_ts.txt), images.txt and depth.txt.");
   command->add_option("--data", o->data, "Event data: a dataset folder or an event file")->required();
   command->add_option("--out", o->out, "Output folder")->required();
   command->add_option("--config", o->config, "TOML configuration (docs/config.md)")->check(CLI::ExistingFile);
