@@ -103,17 +103,15 @@ DepthEvaluation evaluate_depths(const std::filesystem::path& render_list, const 
     throw InputError(fmt::format("no pixel holds a positive depth in both a render of {} and its ground truth in {}",
                                  render_list.string(), frame_list.string()));
   e.matched = e.frames.size();
-  for (const DepthFrameScore& s : e.frames) {
-    e.median_relative_error += s.median_relative_error;
-    e.median_relative_error_best += s.median_relative_error_best;
-    e.plane_median_relative_error += s.plane_median_relative_error;
-    e.inverse_depth_correlation += s.inverse_depth_correlation;
-  }
-  const double n = double(e.matched);
-  e.median_relative_error /= n;
-  e.median_relative_error_best /= n;
-  e.plane_median_relative_error /= n;
-  e.inverse_depth_correlation /= n;
+  auto mean_of = [&](double DepthFrameScore::*score) {
+    double sum = 0.0;
+    for (const DepthFrameScore& s : e.frames) sum += s.*score;
+    return sum / double(e.matched);
+  };
+  e.median_relative_error = mean_of(&DepthFrameScore::median_relative_error);
+  e.median_relative_error_best = mean_of(&DepthFrameScore::median_relative_error_best);
+  e.plane_median_relative_error = mean_of(&DepthFrameScore::plane_median_relative_error);
+  e.inverse_depth_correlation = mean_of(&DepthFrameScore::inverse_depth_correlation);
   return e;
 }
 
