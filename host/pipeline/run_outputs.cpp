@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 
 namespace e2egs::host::pipeline {
 
@@ -142,65 +143,71 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
     metrics["ate"] = ate;
   }
 
-  // Renders at the ground-truth frame times inside the trajectory's span.
+  // One render per time at the ground-truth frame and depth-frame times inside the trajectory's span:
+  // the image to score against the frames, the expected depth against the depth frames (events teach
+  // depth weakly, and this says how much of it the map holds; docs/reconstruction-log.md).
+  auto listed_frames = [](const fs::path& list) {
+    return !list.empty() && fs::exists(list) ? read_frame_list(list) : std::vector<ListedFrame>{};
+  };
+  const std::vector<ListedFrame> frames = listed_frames(context.frame_list);
+  const std::vector<ListedFrame> depth_frames = listed_frames(context.depth_list);
   const double t_begin = reconstruction.boundaries().front(), t_end = reconstruction.boundaries().back();
-  if (!context.frame_list.empty() && fs::exists(context.frame_list)) {
-    const auto frames = read_frame_list(context.frame_list);
-    fs::create_directories(out / "renders");
-    std::vector<std::pair<double, std::string>> listed;
-    for (const ListedFrame& f : frames) {
-      if (f.t < t_begin || f.t > t_end) continue;
-      const SplatImages view = reconstruction.render_at(f.t);
-      const std::string name = fmt::format("render_{:06d}.png", listed.size());
+  struct Wanted {
+    const ListedFrame* frame = nullptr;
+    const ListedFrame* depth = nullptr;
+  };
+  std::map<double, Wanted> times;
+  for (const ListedFrame& f : frames)
+    if (f.t >= t_begin && f.t <= t_end) times[f.t].frame = &f;
+  for (const ListedFrame& f : depth_frames)
+    if (f.t >= t_begin && f.t <= t_end) times[f.t].depth = &f;
+  if (!times.empty()) fs::create_directories(out / "renders");
+  std::vector<std::pair<double, std::string>> rendered, depths;
+  for (const auto& [t, wanted] : times) {
+    const SplatImages view = reconstruction.render_at(t);
+    if (wanted.frame) {
+      const std::string name = fmt::format("render_{:06d}.png", rendered.size());
       write_image(out / "renders" / name, view.width, view.height, 1, view.intensity);
-      listed.push_back({f.t, name});
-      if (report.images.size() < 6 && listed.size() % std::max<size_t>(1, frames.size() / 6) == 1)
-        report.images.push_back({fmt::format("t = {:.3f} s", f.t), {{}, out / "renders" / name}, {{}, f.path}});
+      rendered.push_back({t, name});
+      if (report.images.size() < 6 && rendered.size() % std::max<size_t>(1, frames.size() / 6) == 1)
+        report.images.push_back(
+            {fmt::format("t = {:.3f} s", t), {{}, out / "renders" / name}, {{}, wanted.frame->path}});
     }
-    if (!listed.empty()) {
-      write_frame_list(out / "renders" / "images.txt", listed);
-      try {
-        const ImageEvaluation eval = evaluate_renders(out / "renders" / "images.txt", context.frame_list);
-        metrics["images"] = {{"matched", eval.matched},          {"psnr", eval.psnr},
-                             {"psnr_corrected", eval.psnr_corrected}, {"ssim", eval.ssim},
-                             {"ssim_corrected", eval.ssim_corrected}};
-        report.metrics.push_back({"PSNR (colour-corrected)", fmt::format("{:.2f} dB", eval.psnr_corrected)});
-        report.metrics.push_back({"SSIM (colour-corrected)", fmt::format("{:.3f}", eval.ssim_corrected)});
-        report.metrics.push_back({"PSNR (raw)", fmt::format("{:.2f} dB", eval.psnr)});
-      } catch (const InputError& e) {
-        metrics["images"] = {{"error", e.what()}};
-      }
+    if (wanted.depth) {
+      const std::string name = fmt::format("depth_{:06d}.exr", depths.size());
+      write_image(out / "renders" / name, view.width, view.height, 1, expected_depth(view));
+      depths.push_back({t, name});
     }
   }
-
-  // The map's expected depth at the ground-truth depth frames: events teach depth weakly, and this
-  // says how much of it the map holds (docs/reconstruction-log.md).
-  if (!context.depth_list.empty() && fs::exists(context.depth_list)) {
-    fs::create_directories(out / "renders");
-    std::vector<std::pair<double, std::string>> listed;
-    for (const ListedFrame& f : read_frame_list(context.depth_list)) {
-      if (f.t < t_begin || f.t > t_end) continue;
-      const SplatImages view = reconstruction.render_at(f.t);
-      const std::string name = fmt::format("depth_{:06d}.exr", listed.size());
-      write_image(out / "renders" / name, view.width, view.height, 1, expected_depth(view));
-      listed.push_back({f.t, name});
+  if (!rendered.empty()) {
+    write_frame_list(out / "renders" / "images.txt", rendered);
+    try {
+      const ImageEvaluation eval = evaluate_renders(out / "renders" / "images.txt", context.frame_list);
+      metrics["images"] = {{"matched", eval.matched},          {"psnr", eval.psnr},
+                           {"psnr_corrected", eval.psnr_corrected}, {"ssim", eval.ssim},
+                           {"ssim_corrected", eval.ssim_corrected}};
+      report.metrics.push_back({"PSNR (colour-corrected)", fmt::format("{:.2f} dB", eval.psnr_corrected)});
+      report.metrics.push_back({"SSIM (colour-corrected)", fmt::format("{:.3f}", eval.ssim_corrected)});
+      report.metrics.push_back({"PSNR (raw)", fmt::format("{:.2f} dB", eval.psnr)});
+    } catch (const InputError& e) {
+      metrics["images"] = {{"error", e.what()}};
     }
-    if (!listed.empty()) {
-      write_frame_list(out / "renders" / "depth.txt", listed);
-      try {
-        const DepthEvaluation eval = evaluate_depths(out / "renders" / "depth.txt", context.depth_list, sim3_scale);
-        metrics["depth"] = {{"matched", eval.matched},
-                            {"scale", eval.scale},
-                            {"median_relative_error", eval.median_relative_error},
-                            {"median_relative_error_best_scale", eval.median_relative_error_best},
-                            {"plane_median_relative_error", eval.plane_median_relative_error},
-                            {"inverse_depth_correlation", eval.inverse_depth_correlation}};
-        report.metrics.push_back({"depth, median relative error (each frame's best scale; a plane)",
-                                  fmt::format("{:.1f}% ({:.1f}%)", 100 * eval.median_relative_error_best,
-                                              100 * eval.plane_median_relative_error)});
-      } catch (const InputError& e) {
-        metrics["depth"] = {{"error", e.what()}};
-      }
+  }
+  if (!depths.empty()) {
+    write_frame_list(out / "renders" / "depth.txt", depths);
+    try {
+      const DepthEvaluation eval = evaluate_depths(out / "renders" / "depth.txt", context.depth_list, sim3_scale);
+      metrics["depth"] = {{"matched", eval.matched},
+                          {"scale", eval.scale},
+                          {"median_relative_error", eval.median_relative_error},
+                          {"median_relative_error_best_scale", eval.median_relative_error_best},
+                          {"plane_median_relative_error", eval.plane_median_relative_error},
+                          {"inverse_depth_correlation", eval.inverse_depth_correlation}};
+      report.metrics.push_back({"depth, median relative error (each frame's best scale; a plane)",
+                                fmt::format("{:.1f}% ({:.1f}%)", 100 * eval.median_relative_error_best,
+                                            100 * eval.plane_median_relative_error)});
+    } catch (const InputError& e) {
+      metrics["depth"] = {{"error", e.what()}};
     }
   }
 
