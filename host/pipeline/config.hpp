@@ -146,6 +146,9 @@ struct TrackingConfig {
   double prior_rotation_stiffness = 1.0;
   // ... and on the roll (the rotation about the optical axis) times this besides (motion_priors.hpp).
   double prior_roll_stiffness = 1.0;
+  // The constant-velocity seed (and the prior's mean) with the last knot interval's roll rate times
+  // 1 - seed_roll_decay (motion_priors.hpp roll_decayed_step); 0: constant velocity in every axis.
+  double seed_roll_decay = 0.0;
   bool operator==(const TrackingConfig&) const = default;
 };
 

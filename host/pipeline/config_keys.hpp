@@ -181,6 +181,9 @@ void visit_config(C& c, V& v) {
   v.real("prior_roll_stiffness", c.tracking.prior_roll_stiffness, {0, 1e6},
          "the constant-velocity prior's stiffness on the roll (the rotation about the optical axis) times this, on "
          "top of prior_rotation_stiffness; 1: as the rest of the rotation");
+  v.real("seed_roll_decay", c.tracking.seed_roll_decay, {0, 1},
+         "tracking's constant-velocity seed, and so the prior's mean, with the last knot interval's roll rate (about "
+         "the optical axis) times 1 - this; 0: constant velocity in every axis");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

@@ -55,6 +55,18 @@ Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness)
   return b.asDiagonal() * precision * b.asDiagonal();
 }
 
+Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay) {
+  if (!(decay >= 0.0 && decay <= 1.0)) throw std::invalid_argument(fmt::format("motion prior: roll decay {}", decay));
+  if (decay == 0.0) return step;
+  const Eigen::AngleAxisd rotation(step.rotation());
+  Eigen::Vector3d theta = rotation.angle() * rotation.axis();
+  theta.z() *= 1.0 - decay;
+  const double angle = theta.norm();
+  Eigen::Isometry3d decayed = step;
+  decayed.linear() = angle > 0.0 ? Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  return decayed;
+}
+
 namespace {
 
 // The mean of knot k's prior at reach 2: the cubic (quadratic at a path end) through the knots up

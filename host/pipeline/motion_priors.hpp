@@ -44,6 +44,13 @@ Matrix6d speed_held_precision(const Matrix6d& precision, const Eigen::Vector3d& 
 // std::invalid_argument unless roll_stiffness is finite and >= 0.
 Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness);
 
+// A constant-velocity step (Delta = T_k T_{k-1}^-1 of T_cw knots, so its rotation vector is in the
+// camera frame) with its rotation about the optical axis (theta_z, the roll) scaled by 1 - decay and
+// its translation kept: tracking's seed then expects the camera to stop rolling unless the events
+// keep it rolling. Decay 0 returns the step itself. Throws std::invalid_argument unless decay is in
+// [0, 1].
+Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay);
+
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
 // k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller

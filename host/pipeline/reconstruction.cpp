@@ -268,7 +268,7 @@ Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
   if (!config.tracking.constant_velocity || k < 2) return trajectory.knot(k - 1);
   const double ratio = (boundaries[k] - boundaries[k - 1]) / (trajectory.time(k - 1) - trajectory.time(k - 2));
   const Vector6d eta = se3_log(trajectory.knot(k - 1) * trajectory.knot(k - 2).inverse(Eigen::Isometry));
-  return se3_exp(ratio * eta) * trajectory.knot(k - 1);
+  return roll_decayed_step(se3_exp(ratio * eta), config.tracking.seed_roll_decay) * trajectory.knot(k - 1);
 }
 
 void Reconstruction::State::seed_at_constant_velocity(size_t k) {

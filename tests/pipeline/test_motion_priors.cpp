@@ -22,6 +22,7 @@ using host::Vector6d;
 using host::pipeline::motion_prior_precision;
 using host::pipeline::smoothness_priors;
 using host::pipeline::SmoothingReach;
+using host::pipeline::roll_decayed_step;
 using host::pipeline::roll_scaled_precision;
 using host::pipeline::speed_held_precision;
 
@@ -392,6 +393,35 @@ TEST(MotionPriors, SmoothnessRollReachHoldsOnlyTheRollToItsMean) {
     EXPECT_TRUE(same[i].mean.matrix() == explicit_roll[i].mean.matrix());
   }
   EXPECT_THROW(smoothness_priors(trajectory, 2, 3, precision, 1.0, SmoothingReach{1, 1, 1, 3}), std::invalid_argument);
+}
+
+// Tracking's seed with a decaying roll: the rotation vector's optical-axis part scales by 1 - d, its
+// other parts and the translation stay, and 0 is the step itself, bit for bit.
+TEST(MotionPriors, RollDecayedStepScalesOnlyTheRollRate) {
+  Vector6d xi;
+  xi << 0.03, -0.01, 0.02, 0.004, -0.011, 0.006;
+  const Eigen::Isometry3d step = se3_exp(xi);
+  const Eigen::Isometry3d same = roll_decayed_step(step, 0.0);
+  EXPECT_TRUE(same.matrix() == step.matrix());
+  const Eigen::AngleAxisd before(step.rotation());
+  const Eigen::Vector3d theta = before.angle() * before.axis();
+  for (double d : {0.1, 0.5, 1.0}) {
+    const Eigen::Isometry3d decayed = roll_decayed_step(step, d);
+    const Eigen::AngleAxisd after(decayed.rotation());
+    const Eigen::Vector3d phi = after.angle() * after.axis();
+    EXPECT_NEAR(phi.x(), theta.x(), 1e-15) << d;
+    EXPECT_NEAR(phi.y(), theta.y(), 1e-15) << d;
+    EXPECT_NEAR(phi.z(), (1.0 - d) * theta.z(), 1e-15) << d;
+    EXPECT_TRUE(decayed.translation() == step.translation()) << d;
+    EXPECT_NEAR((decayed.rotation() * decayed.rotation().transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
+  }
+  // A pure roll decays to the identity rotation at d = 1.
+  Vector6d roll = Vector6d::Zero();
+  roll[5] = 0.01;
+  EXPECT_NEAR((roll_decayed_step(se3_exp(roll), 1.0).rotation() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
+  EXPECT_THROW(roll_decayed_step(step, -0.1), std::invalid_argument);
+  EXPECT_THROW(roll_decayed_step(step, 1.5), std::invalid_argument);
+  EXPECT_THROW(roll_decayed_step(step, std::nan("")), std::invalid_argument);
 }
 
 }  // namespace
