@@ -63,7 +63,8 @@ Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay)
   theta.z() *= 1.0 - decay;
   const double angle = theta.norm();
   Eigen::Isometry3d decayed = step;
-  decayed.linear() = angle > 0.0 ? Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  decayed.linear() =
+      angle > 0.0 ? Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
   return decayed;
 }
 
