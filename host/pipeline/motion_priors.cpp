@@ -58,13 +58,10 @@ Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness)
 Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay) {
   if (!(decay >= 0.0 && decay <= 1.0)) throw std::invalid_argument(fmt::format("motion prior: roll decay {}", decay));
   if (decay == 0.0) return step;
-  const Eigen::AngleAxisd rotation(step.rotation());
-  Eigen::Vector3d theta = rotation.angle() * rotation.axis();
+  Eigen::Vector3d theta = so3_log(step.linear());
   theta.z() *= 1.0 - decay;
-  const double angle = theta.norm();
   Eigen::Isometry3d decayed = step;
-  decayed.linear() =
-      angle > 0.0 ? Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  decayed.linear() = so3_exp(theta);
   return decayed;
 }
 
