@@ -8,6 +8,7 @@
 #include <fmt/ranges.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -91,6 +92,11 @@ class Locator {
   [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
     const auto o = overrides_.find(key);
     if (o != overrides_.end()) throw InputError(fmt::format("--set {}={}: '{}' {}", key, o->second, key, what));
+    // A section that only a --set argument made (--set foo.bar=1) has no line in any file.
+    const bool from_file = node && node->source().begin;
+    const auto in_section = overrides_.lower_bound(key + ".");
+    if (!from_file && in_section != overrides_.end() && in_section->first.rfind(key + ".", 0) == 0)
+      throw InputError(fmt::format("--set {}={}: '{}' {}", in_section->first, in_section->second, key, what));
     if (node) throw InputError(fmt::format("{}:{}: '{}' {}", source_, node->source().begin.line, key, what));
     throw InputError(fmt::format("{}: '{}' {}", source_, key, what));
   }
@@ -338,6 +344,9 @@ std::vector<std::string> preset_names() {
 }
 
 Config preset_config(std::string_view name, const Overrides& overrides) {
+  const std::vector<std::string> names = preset_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw InputError(fmt::format("--preset {}: not a preset; one of {}", name, fmt::join(names, ", ")));
   return parse_on(Config{}, fmt::format("preset = \"{}\"\n", name), fmt::format("preset {}", name), overrides, true);
 }
 

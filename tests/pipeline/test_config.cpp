@@ -61,7 +61,8 @@ TEST(Config, PresetsLoadAndRoundTrip) {
   EXPECT_EQ(tumvie.window.events_max, 1000000u);
   EXPECT_DOUBLE_EQ(tumvie.chunk.duration, 0.05);
   EXPECT_DOUBLE_EQ(tumvie.events.contrast_threshold, 0.2);
-  expect_error([] { preset_config("kitti"); }, {"'preset'", "tiny, replica, tum-vie", "'kitti'"});
+  expect_error([] { preset_config("kitti"); }, {"--preset kitti: not a preset", "tiny, replica, tum-vie"});
+  expect_error([] { parse_config("preset = \"kitti\"\n", "c.toml"); }, {"c.toml:1:", "'preset'", "'kitti'"});
   // A file can start from a preset and change keys after it.
   const Config c = parse_config("preset = \"tiny\"\n[loss]\nbeta = 3\n", "mine.toml");
   EXPECT_EQ(c.init.gaussians, tiny.init.gaussians);
@@ -121,6 +122,10 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { parse_config("preset = 1\n", "c.toml"); }, {"'preset' must be a string"});
   // --set errors name the argument.
   expect_error([] { preset_config("tiny", {{"loss.betta", "1"}}); }, {"--set loss.betta=1", "'loss.betta' is not a known config key"});
+  // A section that only --set made is named by the argument, one the file has by its line.
+  expect_error([] { preset_config("tiny", {{"foo.bar", "1"}}); }, {"--set foo.bar=1", "'foo' is not a known config section"});
+  expect_error([] { parse_config("[foo]\nbar = 1\n", "c.toml", {{"foo.baz", "1"}}); },
+               {"c.toml:1:", "'foo' is not a known config section"});
   expect_error([] { preset_config("tiny", {{"loss.beta", "-1"}}); }, {"--set loss.beta=-1", "'loss.beta' must be in [0, 1000], got -1"});
   expect_error([] { preset_config("tiny", {{"init.gaussians", "\"many\""}}); }, {"--set init.gaussians=\"many\"", "must be an integer"});
   // A bare word is taken as the string it spells (init.mode=random); other non-TOML text is not.
