@@ -94,6 +94,34 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
   EXPECT_EQ(read_text(dir / "taken/keep.txt"), "mine");
 }
 
+TEST(CliRun, CtrlCSavesTheStateReached) {
+  TempDir dir;
+  const fs::path data = tiny_dataset();
+  const fs::path out = dir / "run", console = dir / "console.txt";
+  // A background job of a non-interactive shell starts with SIGINT ignored; the command installs its
+  // handler before the first stage, so the signal is sent once a progress line (with its ETA) shows.
+  // 5000 initialisation iterations keep the run inside that stage for minutes.
+  const std::string command = std::string(E2EGS_BINARY) + " run --data " + data.string() + " --out " + out.string() +
+                              " --preset tiny --set init.iterations=5000 > " + console.string() +
+                              " 2>&1 & pid=$!; for i in $(seq 1200); do grep -q 'ETA' " + console.string() +
+                              " && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo rc=$?; cat " +
+                              console.string();
+  const CliResult r = run_shell(command);
+  EXPECT_TRUE(has(r.output, "rc=130")) << r.output;
+  EXPECT_TRUE(has(r.output, "interrupted; the state reached is saved in " + out.string())) << r.output;
+  // What was reached is written whole: the knots so far, the Gaussians, the config and the log.
+  const host::Trajectory trajectory = host::read_tum(out / "trajectory.txt");
+  EXPECT_GE(trajectory.size(), 2u);
+  for (const auto& pose : trajectory.poses()) EXPECT_TRUE(pose.T_world_camera.matrix().allFinite());
+  const std::vector<shared::GaussianParams> gaussians = host::read_gaussian_ply(out / "gaussians.ply");
+  EXPECT_GT(gaussians.size(), 0u);
+  EXPECT_TRUE(fs::exists(out / "config.toml"));
+  EXPECT_TRUE(has(read_text(out / "log.txt"), "interrupted after")) << read_text(out / "log.txt");
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));  // no evaluation of a run that did not finish
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
+}
+
 TEST(CliRun, SameSeedSameDeviceGivesTheSameResultAndEvalReadsItAsTheRunDid) {
   TempDir dir;
   const fs::path data = tiny_dataset();
