@@ -144,7 +144,8 @@ Dataset read_dataset(const RunOptions& o) {
                                        o.data.string()));
   const Calibration calib = read_calibration(calib_path, o, sensor);
   d.events = host::read_events(o.data, format, sensor);
-  if (d.events.size() < 2) throw host::InputError(fmt::format("{}: fewer than two events", o.data.string()));
+  if (d.events.size() < 2)
+    throw host::InputError(fmt::format("{}: fewer than two events", host::event_file(o.data, format).string()));
 
   const host::PinholeIntrinsics& k = calib.model.intrinsics();
   bool distorted = false;

@@ -71,6 +71,14 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
     EXPECT_TRUE(has(r.output, c.expect)) << c.args << ": " << r.output;
     EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
   }
+  // An event file without events is named, not its folder.
+  dir.write("no_events/events.txt", "");
+  fs::create_symlink(data / "calib.txt", dir / "no_events/calib.txt");
+  const CliResult empty = run_cli("run --data " + (dir / "no_events").string() + " --width 160 --height 120 --out " +
+                                  (dir / "o7").string() + kQuick);
+  EXPECT_NE(empty.exit_code, 0);
+  EXPECT_TRUE(has(empty.output, (dir / "no_events/events.txt").string() + ": fewer than two events")) << empty.output;
+  EXPECT_FALSE(fs::exists(dir / "o7/trajectory.txt"));
   // Malformed frame and depth lists beside the events fail before the run, naming file and line.
   for (const char* list : {"images.txt", "depth.txt"}) {
     const fs::path copy = dir / (std::string("with_bad_") + list);
