@@ -240,6 +240,7 @@ struct RenderConfig {
 struct RunConfig {
   uint64_t seed = 1;
   uint32_t dump_every = 0;
+  uint64_t inject_nan_at = 0;  // a diagnostic fault: see config_keys.hpp
   bool operator==(const RunConfig&) const = default;
 };
 

@@ -279,7 +279,12 @@ void visit_config(C& c, V& v) {
   v.section("run", "the run itself");
   v.integer("seed", c.run.seed, {}, "seed of every random draw (windows, initialisation)");
   v.integer("dump_every", c.run.dump_every, {0, 1'000'000},
-            "write the Gaussians and trajectory every this many chunks; 0: only at the end");
+            "write inspection images (render, measured and synthesised event maps, edge map, weighted error) "
+            "to dumps/ every this many iterations; 0: none");
+  v.integer("inject_nan_at", c.run.inject_nan_at, {},
+            "diagnostic fault: before the run's iteration N (counted over every stage from 1) the stage's last "
+            "knot becomes NaN, as a diverging optimisation would leave it, to exercise the divergence handling "
+            "(the stage's state before it kept, exit 3); 0: off");
 }
 
 }  // namespace e2egs::host::pipeline::detail

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string_view>
 
@@ -519,9 +520,15 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   std::vector<engine::BufferRange> edge_ranges;
   double loss = 0.0;
   const WindowSampling& window_sampling = spec.gaussians ? mapping_sampling : sampling;
-  uint64_t windows_drawn = 0, longest_window = 0;
+  uint64_t windows_drawn = 0, longest_window = 0, pixels_compared = 0;
+  uint32_t iterations_run = 0;
   for (uint32_t it = 0; it < spec.iterations; ++it) {
     if (interrupted && interrupted()) throw Interrupted();
+    if (config.run.inject_nan_at != 0 && iterations_done + uint64_t{1} == config.run.inject_nan_at) {
+      Eigen::Isometry3d diverged = trajectory.knot(spec.last_knot);
+      diverged.translation().x() = std::numeric_limits<double>::quiet_NaN();
+      trajectory.set_knot(spec.last_knot, diverged);
+    }
     sampled.clear();
     edge_ranges.clear();
     for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
@@ -556,10 +563,12 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     last_window_index = static_cast<uint32_t>(sampled.size() - 1);
     if (!report.finite) {
       restore();
-      throw DivergenceError(fmt::format("{} stage, chunk {}, iteration {}: the loss or a gradient is not finite; "
-                                        "the state before the stage is kept",
-                                        spec.name, current_chunk, it));
+      throw DivergenceError(fmt::format("{} stage, chunk {} of {}, iteration {} of {}: the loss or a gradient is "
+                                        "not finite; the state before the stage is kept",
+                                        spec.name, current_chunk + 1, chunks(), it + 1, spec.iterations));
     }
+    pixels_compared += report.pixels;
+    ++iterations_run;
     if (shared_velocity) {
       Vector6d g = Vector6d::Zero();
       for (size_t k = spec.first_knot; k <= spec.last_knot; ++k) g += span_of(k) * report.knot_gradients[k];
@@ -602,6 +611,13 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       progress(p);
     }
   }
+  // A map that covers no pixel yet (alpha at most loss.alpha_threshold everywhere) gives the stage
+  // no loss and no gradient: it would change nothing without saying so.
+  if (warn && iterations_run > 0 && pixels_compared == 0)
+    warn(fmt::format("{} stage, chunk {} of {}: no pixel passed the loss's mask in {} iterations (rendered alpha "
+                     "above loss.alpha_threshold = {}, {} px border), so the stage had no loss and no gradient",
+                     spec.name, current_chunk + 1, chunks(), iterations_run, config.loss.alpha_threshold,
+                     config.loss.border));
   auto it = std::find_if(stages.begin(), stages.end(), [&](const StageStatistics& s) { return s.name == spec.name; });
   if (it == stages.end()) it = stages.insert(stages.end(), StageStatistics{spec.name});
   it->runs += 1;

@@ -130,6 +130,41 @@ TEST(CliRun, CtrlCSavesTheStateReached) {
     EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
 }
 
+TEST(CliRun, ANonFiniteLossNamesTheStageAndKeepsTheStateBeforeIt) {
+  TempDir dir;
+  const fs::path data = tiny_dataset(), out = dir / "run";
+  // run.inject_nan_at puts a NaN into the initialisation's last knot before the run's 5th iteration.
+  const CliResult r = run_cli("run --data " + data.string() + " --out " + out.string() + kQuick +
+                              " --set run.inject_nan_at=5");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_TRUE(has(r.output, "init stage, chunk 1 of 9, iteration 5 of 12: the loss or a gradient is not finite"))
+      << r.output;
+  // The state before the stage is what is written: finite knots (the motion sweep's) and Gaussians.
+  const host::Trajectory trajectory = host::read_tum(out / "trajectory.txt");
+  EXPECT_GE(trajectory.size(), 2u);
+  for (const auto& pose : trajectory.poses()) EXPECT_TRUE(pose.T_world_camera.matrix().allFinite());
+  for (const auto& g : host::read_gaussian_ply(out / "gaussians.ply"))
+    EXPECT_TRUE(std::isfinite(g.mean_x) && std::isfinite(g.mean_y) && std::isfinite(g.mean_z));
+  EXPECT_TRUE(has(read_text(out / "log.txt"), "diverged: init stage")) << read_text(out / "log.txt");
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
+}
+
+TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
+  TempDir dir;
+  // Twelve initialisation iterations leave the map's alpha below loss.alpha_threshold everywhere.
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "tracking stage, chunk 4 of 9: no pixel passed the loss's mask in 4 iterations"))
+      << r.output;
+  // With the mask off every tracking stage compares pixels.
+  const CliResult all = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "all").string() + kQuick +
+                                " --set loss.alpha_threshold=0");
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_FALSE(has(all.output, "tracking stage")) << all.output;
+}
+
 TEST(CliRun, SameSeedSameDeviceGivesTheSameResultAndEvalReadsItAsTheRunDid) {
   TempDir dir;
   const fs::path data = tiny_dataset();
@@ -572,6 +607,7 @@ TEST(CliRun, TinyRoomRegression) {
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + out.string() +
                               " --preset tiny --quiet --seed 1 --dump-every 200");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(has(r.output, "no pixel passed the loss's mask")) << r.output;  // every stage saw the map
   for (const char* file : {"trajectory.txt", "gaussians.ply", "config.toml", "log.txt", "metrics.json", "report.html",
                            "renders/images.txt", "renders/depth.txt"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
