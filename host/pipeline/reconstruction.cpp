@@ -524,6 +524,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   uint32_t iterations_run = 0;
   for (uint32_t it = 0; it < spec.iterations; ++it) {
     if (interrupted && interrupted()) throw Interrupted();
+    // A diagnostic fault (run.inject_nan_at): no valid input makes the optimisation diverge on demand,
+    // and the divergence handling below is otherwise untestable end to end.
     if (config.run.inject_nan_at != 0 && iterations_done + uint64_t{1} == config.run.inject_nan_at) {
       Eigen::Isometry3d diverged = trajectory.knot(spec.last_knot);
       diverged.translation().x() = std::numeric_limits<double>::quiet_NaN();
