@@ -263,6 +263,9 @@ void check_consistency(const Config& c, const toml::table& root, const Locator& 
     fail("mapping", "max_gaussians",
          fmt::format("({}) must be 0 or >= densify.max_gaussians ({})", c.mapping.max_gaussians,
                      c.densify.max_gaussians));
+  // A factor of 1 or below would call an ordinary iteration's noise an explosion.
+  if (c.run.divergence_factor != 0 && !(c.run.divergence_factor > 1))
+    fail("run", "divergence_factor", fmt::format("({}) must be 0 (off) or > 1", c.run.divergence_factor));
 }
 
 // Writes "section.key = value" into `root`; the key must name a section and a key.

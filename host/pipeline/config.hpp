@@ -241,6 +241,8 @@ struct RunConfig {
   uint64_t seed = 1;
   uint32_t dump_every = 0;
   uint64_t inject_nan_at = 0;  // a diagnostic fault: see config_keys.hpp
+  double divergence_factor = 100.0;
+  uint64_t inject_explosion_at = 0;  // a diagnostic fault: see config_keys.hpp
   bool operator==(const RunConfig&) const = default;
 };
 

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <random>
 #include <string_view>
@@ -111,6 +112,7 @@ struct Reconstruction::State {
   void run_stage(const StageSpec& spec);
   void snapshot();
   void restore();
+  void check_explosion(double loss, const StageSpec& spec, uint32_t iteration);
   void dump(const SampledWindow& window, size_t chunk, const std::vector<float>& edge_map);
   std::filesystem::path dump_folder;
 
@@ -138,6 +140,7 @@ struct Reconstruction::State {
 
   std::vector<StageStatistics> stages;
   std::vector<LossSample> losses;
+  std::deque<double> recent_losses;  // of iterations that compared pixels: run.divergence_factor's reference
   uint32_t iterations_done = 0, iterations_planned = 0;
   uint32_t last_window_index = 0;
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
@@ -166,6 +169,28 @@ uint32_t Reconstruction::State::planned_iterations() const {
   total += c.mapping.final_iterations;
   if (c.tracking.retrack_final && has_groundtruth()) total += uint64_t{c.tracking.iterations} * (n - init);
   return static_cast<uint32_t>(std::min<uint64_t>(total, UINT32_MAX));
+}
+
+// Adam bounds each step, so an optimisation that blows up (colours, opacities, a pose thrown off
+// the map) usually stays finite: its loss grows by orders of magnitude instead.
+void Reconstruction::State::check_explosion(double loss, const StageSpec& spec, uint32_t iteration) {
+  constexpr size_t kReferenceLosses = 100, kMinimumLosses = 10;
+  const double factor = config.run.divergence_factor;
+  if (factor > 0 && recent_losses.size() >= kMinimumLosses) {
+    std::vector<double> sorted(recent_losses.begin(), recent_losses.end());
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    if (loss > factor * median) {
+      restore();
+      throw DivergenceError(fmt::format("{} stage, chunk {} of {}, iteration {} of {}: the loss {:.6g} is {:.3g} times "
+                                        "the median of the run's last {} ({:.6g}), above run.divergence_factor = {}; "
+                                        "the state before the stage is kept",
+                                        spec.name, current_chunk + 1, chunks(), iteration + 1, spec.iterations, loss,
+                                        loss / median, recent_losses.size(), median, factor));
+    }
+  }
+  recent_losses.push_back(loss);
+  if (recent_losses.size() > kReferenceLosses) recent_losses.pop_front();
 }
 
 void Reconstruction::State::snapshot() {
@@ -531,6 +556,11 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       diverged.translation().x() = std::numeric_limits<double>::quiet_NaN();
       trajectory.set_knot(spec.last_knot, diverged);
     }
+    if (config.run.inject_explosion_at != 0 && iterations_done + uint64_t{1} == config.run.inject_explosion_at) {
+      std::vector<shared::GaussianParams> exploded = trainer.model().download();
+      for (size_t i = 0; i < exploded.size(); ++i) exploded[i].f_dc = i % 2 ? 3.5e29f : -3.5e29f;
+      trainer.model().upload(exploded);
+    }
     sampled.clear();
     edge_ranges.clear();
     for (uint32_t k = 0; k < config.window.per_iteration; ++k) {
@@ -569,6 +599,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
                                         "not finite; the state before the stage is kept",
                                         spec.name, current_chunk + 1, chunks(), it + 1, spec.iterations));
     }
+    if (report.pixels > 0) check_explosion(report.loss, spec, it);
     pixels_compared += report.pixels;
     ++iterations_run;
     if (shared_velocity) {

@@ -64,6 +64,9 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
       {"--data " + data.string() + " --out " + (dir / "o5").string() + " --calib " + (dir / "none.txt").string(),
        "none.txt"},
       {"--data " + data.string(), "--out"},
+      // A factor of 1 or less would call every run's noise an explosion.
+      {"--data " + data.string() + " --out " + (dir / "o8").string() + " --set run.divergence_factor=0.5",
+       "'run.divergence_factor' (0.5) must be 0 (off) or > 1"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli("run " + c.args);
@@ -149,6 +152,24 @@ TEST(CliRun, ANonFiniteLossNamesTheStageAndKeepsTheStateBeforeIt) {
   EXPECT_FALSE(fs::exists(out / "metrics.json"));
   for (const auto& entry : fs::directory_iterator(out))
     EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
+}
+
+TEST(CliRun, AnExplodingLossNamesTheStageAndKeepsTheStateBeforeIt) {
+  TempDir dir;
+  const fs::path data = tiny_dataset(), out = dir / "run";
+  // run.inject_explosion_at blows the Gaussians' intensities up before the run's 11th iteration:
+  // every value stays finite, but the loss grows by hundreds of times.
+  const CliResult r = run_cli("run --data " + data.string() + " --out " + out.string() + kQuick +
+                              " --set run.inject_explosion_at=11");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_TRUE(has(r.output, "init stage, chunk 1 of 9, iteration 11 of 12: the loss ")) << r.output;
+  EXPECT_TRUE(has(r.output, "times the median of the run's last 10")) << r.output;
+  // The Gaussians written are those from before the stage, not the blown-up ones.
+  const std::vector<shared::GaussianParams> gaussians = host::read_gaussian_ply(out / "gaussians.ply");
+  ASSERT_GT(gaussians.size(), 0u);
+  for (const auto& g : gaussians) EXPECT_LT(std::fabs(g.f_dc), 1e6f);
+  EXPECT_TRUE(has(read_text(out / "log.txt"), "diverged: init stage")) << read_text(out / "log.txt");
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
 }
 
 TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
