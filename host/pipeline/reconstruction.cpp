@@ -363,8 +363,8 @@ void Reconstruction::State::track(size_t chunk, const char* stage) {
   const auto [first, last] = events.index_range(boundaries[chunk], boundaries[chunk + 1]);
   if (last - first < 2) {
     if (warn && std::string_view(stage) == "tracking")  // said once, not again by the re-tracking
-      warn(fmt::format("chunk {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity", chunk,
-                       boundaries[chunk], boundaries[chunk + 1]));
+      warn(fmt::format("chunk {} of {} ([{:.6f}, {:.6f}) s) has no events: its pose continues at constant velocity",
+                       chunk + 1, chunks(), boundaries[chunk], boundaries[chunk + 1]));
     return;
   }
   // Windows may reach back over chunks whose knots stay; each one ends in the new chunk.

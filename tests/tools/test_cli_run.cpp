@@ -172,6 +172,41 @@ TEST(CliRun, AnExplodingLossNamesTheStageAndKeepsTheStateBeforeIt) {
   EXPECT_FALSE(fs::exists(out / "metrics.json"));
 }
 
+TEST(CliRun, AChunkWithoutEventsIsSkippedAndItsPoseContinuesAtConstantVelocity) {
+  TempDir dir;
+  const fs::path data = tiny_dataset(), gap = dir / "gap";
+  fs::create_directories(gap);
+  for (const char* file : {"calib.txt", "groundtruth.txt", "images.txt", "frames", "depth.txt", "depth"})
+    fs::create_symlink(data / file, gap / file);
+  // Chunks are 0.05 s from the first event on; the sixth of nine loses all its events.
+  std::istringstream in(read_text(data / "events.txt"));
+  std::ostringstream kept;
+  std::string line;
+  double first = -1.0;
+  while (std::getline(in, line)) {
+    const double t = std::stod(line);
+    if (first < 0) first = t;
+    if (t < first + 0.2499 || t >= first + 0.3001) kept << line << '\n';
+  }
+  dir.write("gap/events.txt", kept.str());
+  const CliResult r = run_cli("run --data " + gap.string() + " --out " + (dir / "run").string() + kQuick);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r.output, "chunk 6 of 9 ([")) << r.output;
+  EXPECT_TRUE(has(r.output, "has no events: its pose continues at constant velocity")) << r.output;
+  // The path goes on through the gap: every knot is there, and the empty chunk's step is about its
+  // neighbour's, not a stop.
+  const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
+  ASSERT_EQ(trajectory.size(), 10u);
+  const auto& poses = trajectory.poses();
+  for (const auto& pose : poses) EXPECT_TRUE(pose.T_world_camera.matrix().allFinite());
+  const auto step = [&](size_t k) {
+    return (poses[k + 1].T_world_camera.translation() - poses[k].T_world_camera.translation()).norm();
+  };
+  EXPECT_GT(step(5), 0.5 * step(4));
+  EXPECT_LT(step(5), 2.0 * step(4));
+  EXPECT_TRUE(fs::exists(dir / "run/metrics.json"));
+}
+
 TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
   TempDir dir;
   // Twelve initialisation iterations leave the map's alpha below loss.alpha_threshold everywhere.
