@@ -133,6 +133,24 @@ TEST(CliRun, CtrlCSavesTheStateReached) {
     EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
 }
 
+// After a run stopped for divergence in `stage`: what is written whole is the state before that
+// stage, finite knots and Gaussians of ordinary colours, and nothing is evaluated.
+void expect_state_before_the_stage(const fs::path& out, const std::string& stage) {
+  const host::Trajectory trajectory = host::read_tum(out / "trajectory.txt");
+  EXPECT_GE(trajectory.size(), 2u);
+  for (const auto& pose : trajectory.poses()) EXPECT_TRUE(pose.T_world_camera.matrix().allFinite());
+  const std::vector<shared::GaussianParams> gaussians = host::read_gaussian_ply(out / "gaussians.ply");
+  EXPECT_GT(gaussians.size(), 0u);
+  for (const auto& g : gaussians) {
+    EXPECT_TRUE(std::isfinite(g.mean_x) && std::isfinite(g.mean_y) && std::isfinite(g.mean_z));
+    EXPECT_LT(std::fabs(g.f_dc), 1e6f);
+  }
+  EXPECT_TRUE(has(read_text(out / "log.txt"), "diverged: " + stage + " stage")) << read_text(out / "log.txt");
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
+}
+
 TEST(CliRun, ANonFiniteLossNamesTheStageAndKeepsTheStateBeforeIt) {
   TempDir dir;
   const fs::path data = tiny_dataset(), out = dir / "run";
@@ -142,16 +160,7 @@ TEST(CliRun, ANonFiniteLossNamesTheStageAndKeepsTheStateBeforeIt) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_TRUE(has(r.output, "init stage, chunk 1 of 9, iteration 5 of 12: the loss or a gradient is not finite"))
       << r.output;
-  // The state before the stage is what is written: finite knots (the motion sweep's) and Gaussians.
-  const host::Trajectory trajectory = host::read_tum(out / "trajectory.txt");
-  EXPECT_GE(trajectory.size(), 2u);
-  for (const auto& pose : trajectory.poses()) EXPECT_TRUE(pose.T_world_camera.matrix().allFinite());
-  for (const auto& g : host::read_gaussian_ply(out / "gaussians.ply"))
-    EXPECT_TRUE(std::isfinite(g.mean_x) && std::isfinite(g.mean_y) && std::isfinite(g.mean_z));
-  EXPECT_TRUE(has(read_text(out / "log.txt"), "diverged: init stage")) << read_text(out / "log.txt");
-  EXPECT_FALSE(fs::exists(out / "metrics.json"));
-  for (const auto& entry : fs::directory_iterator(out))
-    EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
+  expect_state_before_the_stage(out, "init");  // the motion sweep's knots and the initial Gaussians
 }
 
 TEST(CliRun, AnExplodingLossNamesTheStageAndKeepsTheStateBeforeIt) {
@@ -164,12 +173,7 @@ TEST(CliRun, AnExplodingLossNamesTheStageAndKeepsTheStateBeforeIt) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_TRUE(has(r.output, "init stage, chunk 1 of 9, iteration 11 of 12: the loss ")) << r.output;
   EXPECT_TRUE(has(r.output, "times the median of the run's last 10")) << r.output;
-  // The Gaussians written are those from before the stage, not the blown-up ones.
-  const std::vector<shared::GaussianParams> gaussians = host::read_gaussian_ply(out / "gaussians.ply");
-  ASSERT_GT(gaussians.size(), 0u);
-  for (const auto& g : gaussians) EXPECT_LT(std::fabs(g.f_dc), 1e6f);
-  EXPECT_TRUE(has(read_text(out / "log.txt"), "diverged: init stage")) << read_text(out / "log.txt");
-  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  expect_state_before_the_stage(out, "init");  // not the blown-up Gaussians
 }
 
 TEST(CliRun, AChunkWithoutEventsIsSkippedAndItsPoseContinuesAtConstantVelocity) {
