@@ -38,9 +38,20 @@ std::string format_real(double v) {
   return s;
 }
 
+// 1e12, not 1000000000000.
+std::string limit_number(double v) {
+  if (!(std::fabs(v) >= 1e5)) return fmt::format("{}", v);
+  std::string s = fmt::format("{:g}", v);  // "1e+12"
+  const size_t e = s.find("e+");
+  if (e != std::string::npos) s.replace(e, 2, "e");
+  while (e != std::string::npos && e + 1 < s.size() - 1 && s[e + 1] == '0') s.erase(e + 1, 1);
+  return s;
+}
+
 std::string limits_text(const Limits& l) {
-  if (std::isinf(l.hi)) return fmt::format("{} {}", l.lo_open ? ">" : ">=", l.lo);
-  return fmt::format("{}{}, {}{}", l.lo_open ? "(" : "[", l.lo, l.hi, l.hi_open ? ")" : "]");
+  if (std::isinf(l.hi)) return fmt::format("{} {}", l.lo_open ? ">" : ">=", limit_number(l.lo));
+  return fmt::format("{}{}, {}{}", l.lo_open ? "(" : "[", limit_number(l.lo), limit_number(l.hi),
+                     l.hi_open ? ")" : "]");
 }
 
 std::string limits_text(const IntLimits& l) {
