@@ -201,9 +201,12 @@ Eigen::Quaterniond quaternion_from_rotation(const Eigen::Matrix3d& R) {
 }
 
 Eigen::Matrix3d rotation_from_quaternion(const Eigen::Quaterniond& q) {
-  const double n = q.norm();
-  if (!std::isfinite(n) || n == 0.0) throw std::invalid_argument("quaternion has zero or non-finite norm");
-  return Eigen::Quaterniond(q.coeffs() / n).toRotationMatrix();
+  // Divided by its largest component first, a finite quaternion's norm cannot overflow (1e308 1e308 0 1).
+  if (!q.coeffs().allFinite()) throw std::invalid_argument("quaternion has zero or non-finite norm");
+  const double largest = q.coeffs().cwiseAbs().maxCoeff();
+  if (largest == 0.0) throw std::invalid_argument("quaternion has zero or non-finite norm");
+  const Eigen::Vector4d scaled = q.coeffs() / largest;
+  return Eigen::Quaterniond(scaled / scaled.norm()).toRotationMatrix();
 }
 
 Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M) {

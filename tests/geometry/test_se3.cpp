@@ -152,7 +152,11 @@ TEST(Se3, QuaternionConversionsRoundTrip) {
   // x, y, z, w: a quarter turn about z.
   const Eigen::Matrix3d Rz = host::rotation_from_quaternion(Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5)));
   EXPECT_LT(max_abs(Rz * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()), 1e-14);
+  // Components so large that the plain norm overflows still give their rotation: a half turn about x + y.
+  const Eigen::Matrix3d huge = host::rotation_from_quaternion(Eigen::Quaterniond(0, 1e308, 1e308, 0));
+  EXPECT_LT(max_abs(huge * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()), 1e-14);
   EXPECT_THROW(host::rotation_from_quaternion(Eigen::Quaterniond(0, 0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(host::rotation_from_quaternion(Eigen::Quaterniond(INFINITY, 0, 0, 1)), std::invalid_argument);
   EXPECT_THROW(host::rotation_from_quaternion(Eigen::Quaterniond(NAN, 0, 0, 1)), std::invalid_argument);
 }
 

@@ -72,9 +72,10 @@ TEST(TumTrajectory, ReadsCommentsBlankLinesAndUnnormalisedQuaternions) {
                               "1.0 1 2 3 0 0 0 2\r\n"               // identity, quaternion of norm 2
                               "1.5\t0 0 0 0 0 0.7071068 0.7071068\n"  // quarter turn about z
                               "   # an indented comment\n"
-                              "2.0 0 0 0 1 0 0 0");                  // half turn about x, no newline
+                              "2.0 0 0 0 1 0 0 0\n"                 // half turn about x
+                              "2.5 0 0 0 1e308 1e308 0 0");          // its norm overflows; no newline
   const host::Trajectory t = host::read_tum(file);
-  ASSERT_EQ(t.size(), 3u);
+  ASSERT_EQ(t.size(), 4u);
   EXPECT_EQ(t[0].t, 1.0);
   EXPECT_LT((t[0].T_world_camera.matrix() - host::make_pose(Eigen::Matrix3d::Identity(), {1, 2, 3}).matrix())
                 .cwiseAbs()
@@ -82,6 +83,7 @@ TEST(TumTrajectory, ReadsCommentsBlankLinesAndUnnormalisedQuaternions) {
             1e-15);
   EXPECT_LT((t[1].T_world_camera.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-7);
   EXPECT_LT((t[2].T_world_camera.linear() * Eigen::Vector3d::UnitY() + Eigen::Vector3d::UnitY()).norm(), 1e-15);
+  EXPECT_LT((t[3].T_world_camera.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-15);
 }
 
 TEST(TumTrajectory, ErrorsNameFileAndLine) {
