@@ -95,7 +95,7 @@ TumVieCamera read_tum_vie_calibration(const std::filesystem::path& json_path, si
   json document;
   try {
     document = json::parse(file.text().begin(), file.text().end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large for a double
     throw_in_file(json_path, fmt::format("not valid JSON: {}", e.what()));
   }
   const Node root(json_path, document, "");
