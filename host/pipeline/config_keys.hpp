@@ -79,8 +79,8 @@ void visit_config(C& c, V& v) {
   v.real("f_dc_spread", c.init.f_dc_spread, {0, 10}, "edge Gaussians' initial f_dc uniform in edge_init.f_dc +- this (edge contrast to start from)");
   v.boolean("constant_velocity", c.init.constant_velocity,
             "the initial knots share one constant velocity T_k = Exp(s_k xi) T_0 (s_k = (t_k - t_0) / (t_1 - t_0)) "
-            "during the initialisation; false: one free pose per knot (IncEventGS). Measured worse on tiny_room (README, "
-            "\"Reconstruction\")");
+            "during the initialisation; false: one free pose per knot (IncEventGS). Measured worse on tiny_room "
+            "(README, \"Reconstruction\")");
   v.boolean("growing", c.init.growing,
             "the initialisation fits chunk 1, then 1-2, ... (iterations split evenly), each new knot seeded by "
             "constant velocity; false: all initial chunks at once, every knot from the identity (IncEventGS)");
@@ -161,8 +161,8 @@ void visit_config(C& c, V& v) {
             "(tracking_oracle.online), then the knot is put at the truth");
   v.boolean("retrack_final", c.tracking.retrack_final,
             "diagnostic: after the final bundle adjustment every chunk is tracked again on the final map from the "
-            "ground truth's knots, its error to metrics.json (tracking_oracle.retrack); the written trajectory stays the "
-            "run's");
+            "ground truth's knots, its error to metrics.json (tracking_oracle.retrack); the written trajectory "
+            "stays the run's");
   v.integer("window_chunks", c.tracking.window_chunks, {1, 100000},
             "a tracking window may start this many chunks back (1: inside the new chunk); every window ends in the "
             "new chunk, the older knots held");

@@ -170,7 +170,8 @@ TEST(Config, EveryKeyIsDocumented) {
     EXPECT_NE(doc.find("`" + k.name + "`"), std::string::npos) << k.name << " is missing from docs/config.md";
     // The row says what the code does: type, default, range and description as config_keys() has them.
     std::string type = k.type;  // a choice's '|' would end the cell
-    for (size_t bar = type.find('|'); bar != std::string::npos; bar = type.find('|', bar + 4)) type.replace(bar, 1, " \\| ");
+    for (size_t bar = type.find('|'); bar != std::string::npos; bar = type.find('|', bar + 4))
+      type.replace(bar, 1, " \\| ");
     const std::string row =
         "| `" + k.name + "` | " + type + " | `" + k.fallback + "` | " + k.range + " | " + k.doc + " |\n";
     EXPECT_NE(doc.find(row), std::string::npos) << "docs/config.md should hold the row\n" << row;
