@@ -290,7 +290,7 @@ void visit_config(C& c, V& v) {
   v.real("divergence_factor", c.run.divergence_factor, {0, 1e12},
          "a finite loss above this many times the median of the run's last 100 losses (those of iterations that "
          "compared pixels, once there are 10) is an exploding optimisation: the stage's state before it is kept "
-         "and the run stops (exit 3); 0: only a non-finite loss stops it");
+         "and the run stops (exit 3); 0: only a non-finite loss stops it; else > 1");
   v.integer("inject_explosion_at", c.run.inject_explosion_at, {},
             "diagnostic fault: before the run's iteration N (counted over every stage from 1) the Gaussians' "
             "intensities blow up (alternately about 1e29 and 0), as exploding colours would leave them, to exercise "
