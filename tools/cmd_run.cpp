@@ -300,12 +300,13 @@ void register_run(CLI::App& app) {
   command->add_option("--config", o->config, "TOML configuration (docs/config.md)")->check(CLI::ExistingFile);
   command->add_option("--preset", o->preset, "tiny, replica or tum-vie");
   command->add_option("--set", o->sets, "Override a key, e.g. --set init.mode=random (repeatable)");
-  command->add_option("--seed", o->seed, "Random seed (run.seed)");
+  command->add_option("--seed", o->seed, "Random seed (run.seed)")->check(unsigned_64bit());
   command->add_option("--dump-every", o->dump_every, "Write inspection images every N iterations (run.dump_every)");
   command->add_option("--format", o->format, "Event format (default: detected)");
   command->add_option("--calib", o->calib,
                       "Calibration: an ECD calib.txt or a TUM-VIE calibration JSON (default: calib.txt beside the events)");
-  command->add_option("--camera-index", o->camera_index, "Camera of a TUM-VIE calibration JSON (2: left event camera)");
+  command->add_option("--camera-index", o->camera_index, "Camera of a TUM-VIE calibration JSON (2: left event camera)")
+      ->check(unsigned_64bit());
   command->add_option("--groundtruth", o->groundtruth,
                       "Ground truth (default: groundtruth.txt, else traj.txt, beside the events)");
   command->add_option("--groundtruth-format", o->groundtruth_format,

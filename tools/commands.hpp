@@ -15,6 +15,10 @@ struct DeviceOptions {
 };
 void add_device_options(CLI::App& command, DeviceOptions& options);
 
+// CLI11 2.1 reads a 64-bit unsigned option with strtoull, which wraps "-1" to 2^64 - 1 and
+// saturates past the top; this check takes only decimal digits whose value fits in 64 bits.
+CLI::Validator unsigned_64bit();
+
 void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);
 void register_bench(CLI::App& app);

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 
@@ -18,6 +20,19 @@ void add_device_options(CLI::App& command, DeviceOptions& options) {
                      "Vulkan device: index or name substring (see 'e2egs devices'); default: the best one");
   command.add_flag("--validation", options.validation, "Run under the Vulkan validation layer");
   command.add_flag("--profile", options.profile, "Print GPU time per pass");
+}
+
+CLI::Validator unsigned_64bit() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        uint64_t value = 0;
+        const char* end = text.data() + text.size();
+        const auto [stop, error] = std::from_chars(text.data(), end, value);
+        if (text.empty() || error != std::errc() || stop != end)
+          return fmt::format("'{}' is not a whole number from 0 to {}", text, UINT64_MAX);
+        return {};
+      },
+      "UINT64");
 }
 
 }  // namespace e2egs::tools

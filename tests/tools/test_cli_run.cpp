@@ -64,6 +64,9 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
       {"--data " + data.string() + " --out " + (dir / "o5").string() + " --calib " + (dir / "none.txt").string(),
        "none.txt"},
       {"--data " + data.string(), "--out"},
+      // CLI11 alone would wrap a negative seed to 2^64 - 1 and run.
+      {"--data " + data.string() + " --out " + (dir / "o9").string() + " --seed -1",
+       "--seed: '-1' is not a whole number"},
       // A factor of 1 or less would call every run's noise an explosion.
       {"--data " + data.string() + " --out " + (dir / "o8").string() + " --set run.divergence_factor=0.5",
        "'run.divergence_factor' (0.5) must be 0 (off) or > 1"},
