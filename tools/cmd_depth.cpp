@@ -160,24 +160,25 @@ void register_depth(CLI::App& app) {
   command->add_option("--t0", o->t0, "Start of the events, seconds")->required();
   command->add_option("--t1", o->t1, "End of the events, seconds")->required();
   command->add_option("--reference-time", o->reference_time, "Time of the view whose depth is swept (default: t0)");
-  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)");
-  command->add_option("--height", o->height, "Sensor height");
+  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
+      ->check(CLI::Range(1, 65535));
+  command->add_option("--height", o->height, "Sensor height")->check(CLI::Range(1, 65535));
   command->add_option("--planes", o->sweep.planes, "Depth planes")->capture_default_str()->check(CLI::Range(2u, 4096u));
-  command->add_option("--depth-min", o->sweep.depth_min, "Nearest plane")->capture_default_str()->check(CLI::PositiveNumber);
-  command->add_option("--depth-max", o->sweep.depth_max, "Farthest plane")->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_option("--depth-min", o->sweep.depth_min, "Nearest plane")->capture_default_str()->check(positive_number());
+  command->add_option("--depth-max", o->sweep.depth_max, "Farthest plane")->capture_default_str()->check(positive_number());
   command->add_option("--out", o->out, "Depth image (.exr keeps metres; .png is scaled); required without --focus-profile");
   command->add_option("--groundtruth-depth", o->groundtruth, "Depth image to compare with")->check(CLI::ExistingFile);
   command->add_option("--focus-profile", o->profile_time,
                       "Instead of a depth image: print the focus change when the trajectory is bent at this time");
   command->add_option("--profile-width", o->profile_width, "Half-width of the bend, seconds (a knot interval)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(positive_number());
   command->add_option("--profile-translation", o->profile_translation, "Translation step, scene units")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(positive_number());
   command->add_option("--profile-rotation", o->profile_rotation_deg, "Rotation step, degrees")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(positive_number());
   command->add_option("--profile-depth", o->profile_depth,
                       "Depth of the step-for-pan combinations (default: harmonic mean of the depth range)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   command->callback([o] {
     if (!(o->sweep.depth_max > o->sweep.depth_min))
       throw InputError(fmt::format("--depth-max ({}) must be greater than --depth-min ({})", o->sweep.depth_max,

@@ -149,8 +149,9 @@ void register_edges(CLI::App& app) {
   command->add_option("--t1", o->t1, "End, seconds")->required();
   command->add_option("--out", o->out, "Output image (.png or .exr)")->required();
   command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
-  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)");
-  command->add_option("--height", o->height, "Sensor height");
+  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
+      ->check(CLI::Range(1, 65535));
+  command->add_option("--height", o->height, "Sensor height")->check(CLI::Range(1, 65535));
   add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
   command->add_flag("--init-images", o->init_images,
@@ -160,7 +161,7 @@ void register_edges(CLI::App& app) {
   init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")->capture_default_str();
   init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")->capture_default_str()->check(CLI::Range(1, 1000));
   init->add_option("--tile-size", o->init.tile_size, "s, quadtree top tiles, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
-  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")->capture_default_str()->check(CLI::PositiveNumber);
+  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")->capture_default_str()->check(positive_number());
   init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")->capture_default_str()->check(CLI::Range(0, 16));
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });

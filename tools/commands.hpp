@@ -18,6 +18,8 @@ void add_device_options(CLI::App& command, DeviceOptions& options);
 // CLI11 2.1 reads a 64-bit unsigned option with strtoull, which wraps "-1" to 2^64 - 1 and
 // saturates past the top; this check takes only decimal digits whose value fits in 64 bits.
 CLI::Validator unsigned_64bit();
+// A finite number above 0, said in one short line (CLI::PositiveNumber prints DBL_MAX in full).
+CLI::Validator positive_number();
 
 void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);

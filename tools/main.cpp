@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -33,6 +34,19 @@ CLI::Validator unsigned_64bit() {
         return {};
       },
       "UINT64");
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        const char* end = text.data() + text.size();
+        const auto [stop, error] = std::from_chars(text.data(), end, value);
+        if (text.empty() || error != std::errc() || stop != end || !std::isfinite(value) || !(value > 0.0))
+          return fmt::format("'{}' is not a positive number", text);
+        return {};
+      },
+      "POSITIVE");
 }
 
 }  // namespace e2egs::tools

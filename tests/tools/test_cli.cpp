@@ -121,6 +121,11 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
       {"accumulate --events " + s.events.string() + " --t0 0 --t1 1 --out " + out.string(), "sensor size unknown"},
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "out.xyz").string(), "no image format"},
       {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
+      {"accumulate --events " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
+       "--width: Value 0 not in range 1 to 65535"},
+      {"depth --data " + s.events.string() + " --t0 0 --t1 1 --trajectory " + s.events.string() +
+           " --depth-min 0 --out " + out.string(),
+       "--depth-min: '0' is not a positive number"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli(c.args);
