@@ -84,8 +84,8 @@ void register_accumulate(CLI::App& app) {
   command->add_option("--out", options->out, "Output image: .png or .exr")->required();
   command->add_option("--contrast", options->contrast, "Contrast threshold C")->capture_default_str();
   command->add_option("--width", options->width, "Sensor width (default: from the folder's first frame)")
-      ->check(CLI::Range(1, 65535));
-  command->add_option("--height", options->height, "Sensor height")->check(CLI::Range(1, 65535));
+      ->check(positive_number());
+  command->add_option("--height", options->height, "Sensor height")->check(positive_number());
   add_device_options(*command, options->device);
   command->callback([options] { run_accumulate(*options); });
 }

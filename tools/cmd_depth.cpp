@@ -161,8 +161,8 @@ void register_depth(CLI::App& app) {
   command->add_option("--t1", o->t1, "End of the events, seconds")->required();
   command->add_option("--reference-time", o->reference_time, "Time of the view whose depth is swept (default: t0)");
   command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
-      ->check(CLI::Range(1, 65535));
-  command->add_option("--height", o->height, "Sensor height")->check(CLI::Range(1, 65535));
+      ->check(positive_number());
+  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   command->add_option("--planes", o->sweep.planes, "Depth planes")->capture_default_str()->check(CLI::Range(2u, 4096u));
   command->add_option("--depth-min", o->sweep.depth_min, "Nearest plane")->capture_default_str()->check(positive_number());
   command->add_option("--depth-max", o->sweep.depth_max, "Farthest plane")->capture_default_str()->check(positive_number());

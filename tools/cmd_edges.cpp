@@ -150,8 +150,8 @@ void register_edges(CLI::App& app) {
   command->add_option("--out", o->out, "Output image (.png or .exr)")->required();
   command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
   command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
-      ->check(CLI::Range(1, 65535));
-  command->add_option("--height", o->height, "Sensor height")->check(CLI::Range(1, 65535));
+      ->check(positive_number());
+  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
   command->add_flag("--init-images", o->init_images,

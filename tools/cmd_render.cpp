@@ -195,8 +195,8 @@ void register_render(CLI::App& app) {
   command->add_option("--calib", o->calib, "ECD calib.txt (fx fy cx cy k1 k2 p1 p2 k3)")->required();
   command->add_option("--out", o->out, "Output folder")->required();
   command->add_option("--width", o->width, "Image width (default: the first frame of an images.txt beside --calib)")
-      ->check(CLI::Range(1, 65535));
-  command->add_option("--height", o->height, "Image height")->check(CLI::Range(1, 65535));
+      ->check(positive_number());
+  command->add_option("--height", o->height, "Image height")->check(positive_number());
   auto* times = command->add_option("--times", o->times, "Render at the timestamps of this images.txt");
   command->add_flag("--at-poses", o->at_poses, "Render at the trajectory's own pose times (the default)")->excludes(times);
   command->add_option("--background", o->background, "Background intensity in [0, 1]")->capture_default_str();

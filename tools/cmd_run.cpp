@@ -314,8 +314,8 @@ void register_run(CLI::App& app) {
                       "beside), tumvie-mocap (microseconds, IMU poses; needs the calibration JSON)")
       ->check(CLI::IsMember({"auto", "tum", "replica", "tumvie-mocap"}));
   command->add_option("--frames", o->frames, "Ground-truth frames list (default: images.txt beside)");
-  command->add_option("--width", o->width, "Sensor width (default: from the frames)")->check(CLI::Range(1, 65535));
-  command->add_option("--height", o->height, "Sensor height")->check(CLI::Range(1, 65535));
+  command->add_option("--width", o->width, "Sensor width (default: from the frames)")->check(positive_number());
+  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   command->add_flag("--force", o->force, "Write into an existing, non-empty output folder");
   command->add_flag("--quiet", o->quiet, "No progress line");
   add_device_options(*command, o->device);

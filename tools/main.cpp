@@ -9,6 +9,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
 
 #ifndef E2EGS_VERSION
 #define E2EGS_VERSION "unknown"
@@ -23,30 +27,40 @@ void add_device_options(CLI::App& command, DeviceOptions& options) {
   command.add_flag("--profile", options.profile, "Print GPU time per pass");
 }
 
-CLI::Validator unsigned_64bit() {
+namespace {
+
+// The whole text read as one T by from_chars (no sign for unsigned T, no hex, no spaces), or nothing.
+template <typename T>
+std::optional<T> parse_whole(const std::string& text) {
+  T value{};
+  const char* end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc() || stop != end) return std::nullopt;
+  return value;
+}
+
+CLI::Validator validator(std::function<bool(const std::string&)> accepts, std::string what, std::string name) {
   return CLI::Validator(
-      [](std::string& text) -> std::string {
-        uint64_t value = 0;
-        const char* end = text.data() + text.size();
-        const auto [stop, error] = std::from_chars(text.data(), end, value);
-        if (text.empty() || error != std::errc() || stop != end)
-          return fmt::format("'{}' is not a whole number from 0 to {}", text, UINT64_MAX);
-        return {};
+      [accepts = std::move(accepts), what = std::move(what)](std::string& text) -> std::string {
+        return accepts(text) ? std::string() : fmt::format("'{}' is not {}", text, what);
       },
-      "UINT64");
+      std::move(name));
+}
+
+}  // namespace
+
+CLI::Validator unsigned_64bit() {
+  return validator([](const std::string& text) { return parse_whole<uint64_t>(text).has_value(); },
+                   fmt::format("a whole number from 0 to {}", UINT64_MAX), "UINT64");
 }
 
 CLI::Validator positive_number() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        double value = 0.0;
-        const char* end = text.data() + text.size();
-        const auto [stop, error] = std::from_chars(text.data(), end, value);
-        if (text.empty() || error != std::errc() || stop != end || !std::isfinite(value) || !(value > 0.0))
-          return fmt::format("'{}' is not a positive number", text);
-        return {};
+  return validator(
+      [](const std::string& text) {
+        const std::optional<double> value = parse_whole<double>(text);
+        return value && std::isfinite(*value) && *value > 0.0;
       },
-      "POSITIVE");
+      "a positive number", "POSITIVE");
 }
 
 }  // namespace e2egs::tools

@@ -122,7 +122,7 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "out.xyz").string(), "no image format"},
       {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
       {"accumulate --events " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
-       "--width: Value 0 not in range 1 to 65535"},
+       "--width: '0' is not a positive number"},
       {"depth --data " + s.events.string() + " --t0 0 --t1 1 --trajectory " + s.events.string() +
            " --depth-min 0 --out " + out.string(),
        "--depth-min: '0' is not a positive number"},
