@@ -247,36 +247,46 @@ void reject_unknown(const toml::table& root, const Locator& locator) {
   }
 }
 
-// Constraints between keys, reported at the second key of each pair.
+// Constraints between two keys, reported at the key the user gave, so that the message points at the
+// line or --set argument to change: the second key of the pair when both or neither were given.
 void check_consistency(const Config& c, const toml::table& root, const Locator& locator) {
-  auto fail = [&](const char* section, const char* key, const std::string& what) {
-    const toml::node* s = root.get(section);
-    const toml::node* node = s && s->as_table() ? s->as_table()->get(key) : nullptr;
-    locator.fail(node, std::string(section) + "." + key, what);
+  auto node_of = [&](const std::string& name) -> const toml::node* {
+    const size_t dot = name.find('.');
+    const toml::node* s = root.get(name.substr(0, dot));
+    return s && s->as_table() ? s->as_table()->get(name.substr(dot + 1)) : nullptr;
   };
-  if (c.window.dt_max < c.window.dt_min)
-    fail("window", "dt_max", fmt::format("({}) must be >= window.dt_min ({})", c.window.dt_max, c.window.dt_min));
-  if (c.window.events_max < c.window.events_min)
-    fail("window", "events_max",
-         fmt::format("({}) must be >= window.events_min ({})", c.window.events_max, c.window.events_min));
-  if (c.tracking.events_max != 0 && c.tracking.events_max < c.window.events_min)
-    fail("tracking", "events_max",
-         fmt::format("({}) must be 0 or >= window.events_min ({})", c.tracking.events_max, c.window.events_min));
-  if (c.window.mapping_events_max != 0 && c.window.mapping_events_max < c.window.events_min)
-    fail("window", "mapping_events_max",
-         fmt::format("({}) must be 0 or >= window.events_min ({})", c.window.mapping_events_max, c.window.events_min));
-  if (!(c.init.depth_max > c.init.depth_min))
-    fail("init", "depth_max", fmt::format("({}) must be > init.depth_min ({})", c.init.depth_max, c.init.depth_min));
-  if (c.densify.max_gaussians < c.init.gaussians)
-    fail("densify", "max_gaussians",
-         fmt::format("({}) must be >= init.gaussians ({})", c.densify.max_gaussians, c.init.gaussians));
-  if (c.mapping.max_gaussians != 0 && c.mapping.max_gaussians < c.densify.max_gaussians)
-    fail("mapping", "max_gaussians",
-         fmt::format("({}) must be 0 or >= densify.max_gaussians ({})", c.mapping.max_gaussians,
-                     c.densify.max_gaussians));
+  // `relation` reads "second <relation> first", `inverse` the same constraint as "first <inverse> second";
+  // a relation "0 or ..." lets the second key be 0 (the first one's value).
+  auto require = [&](bool holds, const std::string& first, auto first_value, const std::string& second,
+                     auto second_value, std::string_view relation, const char* inverse) {
+    if (holds) return;
+    const std::string zero = relation.rfind("0 or", 0) == 0 ? fmt::format(", or {} must be 0", second) : "";
+    if (!node_of(second) && node_of(first))
+      locator.fail(node_of(first), first,
+                   fmt::format("({}) must be {} {} ({}){}", first_value, inverse, second, second_value, zero));
+    locator.fail(node_of(second), second,
+                 fmt::format("({}) must be {} {} ({})", second_value, relation, first, first_value));
+  };
+  require(c.window.dt_max >= c.window.dt_min, "window.dt_min", c.window.dt_min, "window.dt_max", c.window.dt_max, ">=",
+          "<=");
+  require(c.window.events_max >= c.window.events_min, "window.events_min", c.window.events_min, "window.events_max",
+          c.window.events_max, ">=", "<=");
+  // In these three a 0 defers to another key, so only a positive value is held to the first key.
+  require(c.tracking.events_max == 0 || c.tracking.events_max >= c.window.events_min, "window.events_min",
+          c.window.events_min, "tracking.events_max", c.tracking.events_max, "0 or >=", "<=");
+  require(c.window.mapping_events_max == 0 || c.window.mapping_events_max >= c.window.events_min, "window.events_min",
+          c.window.events_min, "window.mapping_events_max", c.window.mapping_events_max, "0 or >=", "<=");
+  require(c.init.depth_max > c.init.depth_min, "init.depth_min", c.init.depth_min, "init.depth_max", c.init.depth_max,
+          ">", "<");
+  require(c.densify.max_gaussians >= c.init.gaussians, "init.gaussians", c.init.gaussians, "densify.max_gaussians",
+          c.densify.max_gaussians, ">=", "<=");
+  require(c.mapping.max_gaussians == 0 || c.mapping.max_gaussians >= c.densify.max_gaussians,
+          "densify.max_gaussians", c.densify.max_gaussians, "mapping.max_gaussians", c.mapping.max_gaussians,
+          "0 or >=", "<=");
   // A factor of 1 or below would call an ordinary iteration's noise an explosion.
   if (c.run.divergence_factor != 0 && !(c.run.divergence_factor > 1))
-    fail("run", "divergence_factor", fmt::format("({}) must be 0 (off) or > 1", c.run.divergence_factor));
+    locator.fail(node_of("run.divergence_factor"), "run.divergence_factor",
+                 fmt::format("({}) must be 0 (off) or > 1", c.run.divergence_factor));
 }
 
 // Writes "section.key = value" into `root`; the key must name a section and a key.

@@ -111,8 +111,11 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { parse_config("[window]\nevents_min = 5000\n[tracking]\nevents_max = 4000\n", "c.toml"); },
                {"c.toml:4:", "'tracking.events_max' (4000) must be 0 or >= window.events_min (5000)"});
   expect_error([] { parse_config("[tracking]\nwindow_chunks = 0\n", "c.toml"); }, {"c.toml:2:", "tracking.window_chunks"});
+  // A constraint between two keys is reported at the one that was given.
   expect_error([] { parse_config("[init]\ngaussians = 2000000\n", "c.toml"); },
-               {"'densify.max_gaussians' (1000000) must be >= init.gaussians (2000000)"});
+               {"c.toml:2:", "'init.gaussians' (2000000) must be <= densify.max_gaussians (1000000)"});
+  expect_error([] { parse_config("[init]\ngaussians = 2000000\n[densify]\nmax_gaussians = 1000\n", "c.toml"); },
+               {"c.toml:4:", "'densify.max_gaussians' (1000) must be >= init.gaussians (2000000)"});
   expect_error([] { parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 150000\n", "c.toml"); },
                {"c.toml:4:", "'mapping.max_gaussians' (150000) must be 0 or >= densify.max_gaussians (200000)"});
   EXPECT_EQ(parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 0\n", "c.toml").mapping.max_gaussians,
@@ -137,6 +140,13 @@ TEST(Config, ErrorsNameTheKey) {
   expect_error([] { preset_config("tiny", {{"loss.beta.x", "1"}}); }, {"expected section.key=value"});
   expect_error([] { parse_set_arguments({"loss.beta"}); }, {"--set 'loss.beta'", "expected section.key=value"});
   expect_error([] { preset_config("tiny", {{"window.dt_max", "0.001"}}); }, {"--set window.dt_max=0.001", "must be >= window.dt_min"});
+  expect_error([] { preset_config("tiny", {{"window.dt_min", "10"}}); },
+               {"--set window.dt_min=10", "'window.dt_min' (10) must be <= window.dt_max (0.02)"});
+  expect_error([] { preset_config("tiny", {{"window.events_min", "40000"}}); },
+               {"--set window.events_min=40000", "'window.events_min' (40000) must be <= window.events_max (20000)"});
+  expect_error([] { preset_config("tiny", {{"window.events_min", "40000"}, {"window.events_max", "50000"}}); },
+               {"--set window.events_min=40000",
+                "'window.events_min' (40000) must be <= tracking.events_max (30000), or tracking.events_max must be 0"});
 }
 
 TEST(Config, WrittenFileReadsBackEqual) {
