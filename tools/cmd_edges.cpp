@@ -97,6 +97,9 @@ void run_edges(EdgesOptions o) {
   const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
   const host::EventStream& events = input.events;
   const host::SensorSize* sensor = &input.sensor;
+  if (params.patch_size > std::min(sensor->width, sensor->height))
+    throw InputError(fmt::format("--patch-size {} exceeds the {}x{} sensor of {}: a patch must fit in the image",
+                                 params.patch_size, sensor->width, sensor->height, o.data.string()));
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);

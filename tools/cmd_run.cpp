@@ -202,6 +202,7 @@ int run(const RunOptions& o) {
   if (o.seed) config.run.seed = *o.seed;
   if (o.dump_every) config.run.dump_every = *o.dump_every;
   Dataset data = read_dataset(o);
+  host::pipeline::check_fits_sensor(config, data.camera.width, data.camera.height);
   prepare_output(o.out, o.force);
 
   std::ofstream log(o.out / "log.txt");

@@ -410,6 +410,12 @@ std::vector<ConfigKey> config_keys() {
   return lister.keys;
 }
 
+void check_fits_sensor(const Config& c, uint32_t width, uint32_t height) {
+  if (c.edges.patch_size > std::min(width, height))
+    throw InputError(fmt::format("'edges.patch_size' ({}) exceeds the {}x{} sensor: a patch must fit in the image",
+                                 c.edges.patch_size, width, height));
+}
+
 EdgeMapParams edge_map_params(const Config& c) {
   EdgeMapParams p;
   p.windows = c.edges.windows;

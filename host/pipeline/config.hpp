@@ -286,6 +286,10 @@ void write_config(const std::filesystem::path& path, const Config& config);
 EdgeMapParams edge_map_params(const Config& config);
 EdgeInitParams edge_init_params(const Config& config);
 
+// InputError naming the key when a value does not fit the data's sensor (an edge patch larger
+// than the image), so that a run stops before it starts rather than in its first edge map.
+void check_fits_sensor(const Config& config, uint32_t width, uint32_t height);
+
 struct ConfigKey {
   std::string name;     // "section.key"
   std::string type;     // "number", "integer", "boolean", or the choices "a|b"

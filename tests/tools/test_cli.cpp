@@ -228,6 +228,12 @@ TEST(CliEdges, WritesTheMapWithRawAndScoresBeside) {
   const CliResult bad = run_cli("edges --data " + data + " --t0 0.05 --t1 0.15 --windows 1 --out " + (dir / "x.png").string());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+  // A patch larger than the image is named by its flag, with the sensor, before any GPU work.
+  const CliResult big = run_cli("edges --data " + data + " --t0 0.05 --t1 0.15 --patch-size 200 --out " +
+                                (dir / "y.png").string());
+  EXPECT_NE(big.exit_code, 0);
+  EXPECT_TRUE(big.output.find("--patch-size 200 exceeds the 160x120 sensor") != std::string::npos) << big.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "y.png"));
 }
 
 }  // namespace

@@ -70,6 +70,9 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
       // A factor of 1 or less would call every run's noise an explosion.
       {"--data " + data.string() + " --out " + (dir / "o8").string() + " --set run.divergence_factor=0.5",
        "'run.divergence_factor' (0.5) must be 0 (off) or > 1"},
+      // A value that does not fit the data stops the run before its output folder is made.
+      {"--data " + data.string() + " --out " + (dir / "o10").string() + " --set edges.patch_size=121",
+       "'edges.patch_size' (121) exceeds the 160x120 sensor"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli("run " + c.args);
@@ -77,6 +80,7 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
     EXPECT_TRUE(has(r.output, c.expect)) << c.args << ": " << r.output;
     EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
   }
+  EXPECT_FALSE(fs::exists(dir / "o10"));
   // An event file without events is named, not its folder.
   dir.write("no_events/events.txt", "");
   fs::create_symlink(data / "calib.txt", dir / "no_events/calib.txt");
