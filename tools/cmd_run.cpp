@@ -203,7 +203,14 @@ int run(const RunOptions& o) {
   if (o.dump_every) config.run.dump_every = *o.dump_every;
   Dataset data = read_dataset(o);
   host::pipeline::check_fits_sensor(config, data.camera.width, data.camera.height);
+  // The device and the model's buffers before the output folder, so that a missing device or one too
+  // small for the model leaves no folder behind that the next attempt would need --force for.
+  engine::Context context({.device = o.device.device, .validation = o.device.validation});
+  engine::PipelineCache cache(context);
+  host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, data.groundtruth);
+  if (config.init.groundtruth_depth && !data.depth_list.empty()) reconstruction.set_groundtruth_depth(read_first_depth(data));
   prepare_output(o.out, o.force);
+  reconstruction.set_dump_folder(o.out / "dumps");
 
   std::ofstream log(o.out / "log.txt");
   auto note = [&](const std::string& line) {
@@ -214,12 +221,6 @@ int run(const RunOptions& o) {
     note("warning: " + message);
     std::fprintf(stderr, "%se2egs run: warning: %s\n", o.quiet ? "" : "\n", message.c_str());
   };
-
-  engine::Context context({.device = o.device.device, .validation = o.device.validation});
-  engine::PipelineCache cache(context);
-  host::pipeline::Reconstruction reconstruction(context, cache, config, data.events, data.camera, data.groundtruth);
-  reconstruction.set_dump_folder(o.out / "dumps");
-  if (config.init.groundtruth_depth && !data.depth_list.empty()) reconstruction.set_groundtruth_depth(read_first_depth(data));
   note(fmt::format("e2egs run: {} events, {}x{}, {} chunks, device {}", data.events.size(), data.camera.width,
                    data.camera.height, reconstruction.boundaries().size() - 1, context.info().name));
   install_interrupt_handler();
@@ -251,6 +252,11 @@ int run(const RunOptions& o) {
     run_context.status = std::string("diverged: ") + e.what();
     std::fprintf(stderr, "\ne2egs run: error: %s\n", e.what());
     status = 3;
+  } catch (const std::exception& e) {
+    // Printed by main; the log says it too, so that a folder of a failed run tells why.
+    note(fmt::format("error: {}", e.what()));
+    if (!o.quiet) std::fprintf(stderr, "\n");
+    throw;
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
   if (const auto& motion = reconstruction.initial_motion()) {

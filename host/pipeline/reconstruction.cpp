@@ -1,5 +1,6 @@
 #include "host/pipeline/reconstruction.hpp"
 
+#include "engine/error.hpp"
 #include "host/edges/edge_init.hpp"
 #include "host/gpu/gaussian_densifier.hpp"
 #include "host/io/image_io.hpp"
@@ -668,7 +669,17 @@ Reconstruction::Reconstruction(const engine::Context& context, engine::PipelineC
   if (events.sensor.width != camera.width || events.sensor.height != camera.height)
     throw std::invalid_argument(fmt::format("sensor {}x{} and camera {}x{} differ", events.sensor.width,
                                             events.sensor.height, camera.width, camera.height));
-  state_ = std::make_unique<State>(context, cache, config, events, camera, groundtruth);
+  try {
+    state_ = std::make_unique<State>(context, cache, config, events, camera, groundtruth);
+  } catch (const engine::VulkanError&) {
+    throw;
+  } catch (const engine::EngineError& e) {
+    // A buffer past the device's limits: say which figures of the run size them.
+    throw engine::EngineError(fmt::format("{} (this run sizes its buffers for {} events and up to {} Gaussians, "
+                                          "the largest of densify.max_gaussians, mapping.max_gaussians and "
+                                          "init.gaussians + mapping.new_gaussians)",
+                                          e.what(), events.size(), capacity_for(config)));
+  }
 }
 
 Reconstruction::~Reconstruction() = default;

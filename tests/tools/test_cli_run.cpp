@@ -183,6 +183,21 @@ TEST(CliRun, AnExplodingLossNamesTheStageAndKeepsTheStateBeforeIt) {
   expect_state_before_the_stage(out, "init");  // not the blown-up Gaussians
 }
 
+// 10^8 Gaussians of 48 bytes exceed every Vulkan device's storage-buffer range (at most 2^32 - 1
+// bytes): the error says which of the run's figures size the buffers, and no output folder is left
+// for the next attempt to need --force for.
+TEST(CliRun, AModelLargerThanTheDeviceFailsBeforeItsOutputFolder) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "o").string() +
+                              " --preset tiny --quiet --set mapping.max_gaussians=100000000");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "more than the device's storage-buffer range")) << r.output;
+  EXPECT_TRUE(has(r.output, "up to 100000000 Gaussians, the largest of densify.max_gaussians, mapping.max_gaussians"))
+      << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
 TEST(CliRun, AChunkWithoutEventsIsSkippedAndItsPoseContinuesAtConstantVelocity) {
   TempDir dir;
   const fs::path data = tiny_dataset(), gap = dir / "gap";
