@@ -38,6 +38,7 @@ struct RunOptions {
   size_t camera_index = 2;
   std::optional<uint64_t> seed;
   std::optional<uint32_t> dump_every;
+  std::optional<double> t0, t1;  // only the events of [t0, t1)
   std::vector<std::string> sets;
   uint32_t width = 0, height = 0;
   bool force = false, quiet = false;
@@ -143,9 +144,16 @@ Dataset read_dataset(const RunOptions& o) {
                                        "images.txt beside the events, no calibration JSON)",
                                        o.data.string()));
   const Calibration calib = read_calibration(calib_path, o, sensor);
-  d.events = host::read_events(o.data, format, sensor);
+  std::optional<host::TimeWindow> window;
+  if (o.t0 || o.t1) {
+    window = host::TimeWindow{o.t0.value_or(-INFINITY), o.t1.value_or(INFINITY)};
+    if (!(window->t1 > window->t0))
+      throw host::InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", window->t1, window->t0));
+  }
+  d.events = host::read_events(o.data, format, sensor, window);
   if (d.events.size() < 2)
-    throw host::InputError(fmt::format("{}: fewer than two events", host::event_file(o.data, format).string()));
+    throw host::InputError(fmt::format("{}: fewer than two events{}", host::event_file(o.data, format).string(),
+                                       window ? fmt::format(" in [{}, {}) s", window->t0, window->t1) : ""));
 
   const host::PinholeIntrinsics& k = calib.model.intrinsics();
   bool distorted = false;
@@ -221,8 +229,9 @@ int run(const RunOptions& o) {
     note("warning: " + message);
     std::fprintf(stderr, "%se2egs run: warning: %s\n", o.quiet ? "" : "\n", message.c_str());
   };
-  note(fmt::format("e2egs run: {} events, {}x{}, {} chunks, device {}", data.events.size(), data.camera.width,
-                   data.camera.height, reconstruction.boundaries().size() - 1, context.info().name));
+  note(fmt::format("e2egs run: {} events in [{:.6f}, {:.6f}] s, {}x{}, {} chunks, device {}", data.events.size(),
+                   data.events.t.front(), data.events.t.back(), data.camera.width, data.camera.height,
+                   reconstruction.boundaries().size() - 1, context.info().name));
   install_interrupt_handler();
 
   const auto start = std::chrono::steady_clock::now();
@@ -321,6 +330,8 @@ void register_run(CLI::App& app) {
                       "beside), tumvie-mocap (microseconds, IMU poses; needs the calibration JSON)")
       ->check(CLI::IsMember({"auto", "tum", "replica", "tumvie-mocap"}));
   command->add_option("--frames", o->frames, "Ground-truth frames list (default: images.txt beside)");
+  command->add_option("--t0", o->t0, "Reconstruct only the events from this time on, seconds (default: the first)");
+  command->add_option("--t1", o->t1, "... and before this time, seconds (default: past the last)");
   command->add_option("--width", o->width, "Sensor width (default: from the frames)")->check(positive_number());
   command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   command->add_flag("--force", o->force, "Write into an existing, non-empty output folder");

@@ -73,6 +73,9 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
       // A value that does not fit the data stops the run before its output folder is made.
       {"--data " + data.string() + " --out " + (dir / "o10").string() + " --set edges.patch_size=121",
        "'edges.patch_size' (121) exceeds the 160x120 sensor"},
+      {"--data " + data.string() + " --out " + (dir / "o11").string() + " --t0 0.3 --t1 0.1",
+       "--t1 (0.1) must be greater than --t0 (0.3)"},
+      {"--data " + data.string() + " --out " + (dir / "o12").string() + " --t0 5", "fewer than two events in [5, inf) s"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli("run " + c.args);
@@ -80,7 +83,7 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
     EXPECT_TRUE(has(r.output, c.expect)) << c.args << ": " << r.output;
     EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
   }
-  EXPECT_FALSE(fs::exists(dir / "o10"));
+  for (const char* out : {"o10", "o11", "o12"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
   // An event file without events is named, not its folder.
   dir.write("no_events/events.txt", "");
   fs::create_symlink(data / "calib.txt", dir / "no_events/calib.txt");
@@ -231,6 +234,33 @@ TEST(CliRun, AChunkWithoutEventsIsSkippedAndItsPoseContinuesAtConstantVelocity) 
   EXPECT_GT(step(5), 0.5 * step(4));
   EXPECT_LT(step(5), 2.0 * step(4));
   EXPECT_TRUE(fs::exists(dir / "run/metrics.json"));
+}
+
+// --t0 / --t1 take a part of a recording (a whole TUM-VIE sequence holds more events than a run
+// wants): the knots, the evaluation and the renders stay inside it.
+TEST(CliRun, TimeWindowReconstructsOnlyItsEvents) {
+  TempDir dir;
+  const CliResult r =
+      run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + " --t0 0.1 --t1 0.3" + kQuick);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
+  EXPECT_EQ(trajectory.size(), 5u);  // four chunks of 0.05 s
+  EXPECT_GE(trajectory.start_time(), 0.1);
+  EXPECT_LT(trajectory.end_time(), 0.3);
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  EXPECT_EQ(m["ate"]["se3"]["matched"], 5);
+  EXPECT_LT(m["ate"]["se3"]["matched_groundtruth_length"].get<double>(), 0.2);  // the whole room's is 0.38 m
+  std::istringstream renders(read_text(dir / "run/renders/images.txt"));
+  size_t rendered = 0;
+  for (std::string line; std::getline(renders, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    const double t = std::stod(line);
+    EXPECT_GE(t, trajectory.start_time()) << line;
+    EXPECT_LE(t, trajectory.end_time()) << line;
+    ++rendered;
+  }
+  EXPECT_EQ(rendered, 3u);  // the frames at 0.15, 0.2 and 0.25 s
+  EXPECT_TRUE(has(read_text(dir / "run/log.txt"), "events in [0.1")) << read_text(dir / "run/log.txt");
 }
 
 TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
