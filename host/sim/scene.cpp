@@ -7,20 +7,33 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
 namespace e2egs::host::sim {
 namespace {
 
+// The --set arguments by key ("objects[2].texture"), so that an error in a value they gave names the
+// argument rather than a line of the file that does not hold it.
+using OverrideText = std::map<std::string, std::string>;
+
 // Reads the keys of one TOML table, remembering which were read so that unknown keys (typos)
 // are reported instead of silently ignored.
 class TableReader {
  public:
-  TableReader(const toml::table& table, std::string path, const std::string& source)
-      : table_(table), path_(std::move(path)), source_(source) {}
+  TableReader(const toml::table& table, std::string path, const std::string& source, const OverrideText& overrides)
+      : table_(table), path_(std::move(path)), source_(source), overrides_(overrides) {}
 
   [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& what) const {
+    fail_caused_by(key, node, key, what);
+  }
+  // An error of `key` that the value of `cause` (a key of this table) may have made: named by
+  // cause's --set argument when it has one.
+  [[noreturn]] void fail_caused_by(const std::string& cause, const toml::node* node, const std::string& key,
+                                   const std::string& what) const {
+    if (const auto o = overrides_.find(qualified(cause)); o != overrides_.end())
+      throw InputError(fmt::format("--set {}={}: '{}' {}", o->first, o->second, qualified(key), what));
     const auto line = node ? node->source().begin.line : table_.source().begin.line;
     throw InputError(fmt::format("{}:{}: '{}' {}", source_, line, qualified(key), what));
   }
@@ -105,6 +118,7 @@ class TableReader {
   const toml::table& table_;
   std::string path_;
   const std::string& source_;
+  const OverrideText& overrides_;
   std::set<std::string> used_;
 };
 
@@ -192,10 +206,14 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}: {}", source, e.source().begin.line, e.description()));
   }
-  for (const auto& [key, value] : overrides) apply_override(root, key, value);
+  OverrideText override_text;
+  for (const auto& [key, value] : overrides) {
+    apply_override(root, key, value);
+    override_text[key] = value;
+  }
 
   Scene s;
-  TableReader top(root, "", source);
+  TableReader top(root, "", source, override_text);
   s.name = top.text("name", "scene");
   s.duration = top.positive("duration", s.duration);
   s.seed = top.count("seed", s.seed, 0, UINT32_MAX);
@@ -203,7 +221,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
   s.groundtruth_rate = top.positive("groundtruth_rate", s.groundtruth_rate);
 
   if (const toml::table* t = top.subtable("camera")) {
-    TableReader r(*t, "camera", source);
+    TableReader r(*t, "camera", source, override_text);
     s.width = r.count("width", s.width, 8, 4096);
     s.height = r.count("height", s.height, 8, 4096);
     s.fx = r.positive("fx", s.fx);
@@ -213,7 +231,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
     r.reject_unknown_keys();
   }
   if (const toml::table* t = top.subtable("sensor")) {
-    TableReader r(*t, "sensor", source);
+    TableReader r(*t, "sensor", source, override_text);
     const double c = r.number("contrast_threshold", s.sensor.contrast_positive, 0.01, 5);
     s.sensor.contrast_positive = r.number("contrast_positive", c, 0.01, 5);
     s.sensor.contrast_negative = r.number("contrast_negative", c, 0.01, 5);
@@ -226,7 +244,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
     r.reject_unknown_keys();
   }
   if (const toml::table* t = top.subtable("render")) {
-    TableReader r(*t, "render", source);
+    TableReader r(*t, "render", source, override_text);
     s.render.supersample = r.count("supersample", s.render.supersample, 1, 8);
     s.render.ambient = r.number("ambient", s.render.ambient, 0, 1);
     const Eigen::Vector3d light = r.vec3("light", s.render.light);
@@ -241,7 +259,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
     for (size_t i = 0; i < a->size(); ++i) {
       const toml::table* t = (*a)[i].as_table();
       if (!t) top.fail(&(*a)[i], fmt::format("keyframes[{}]", i), "must be a table");
-      TableReader r(*t, fmt::format("keyframes[{}]", i), source);
+      TableReader r(*t, fmt::format("keyframes[{}]", i), source, override_text);
       s.keyframes.push_back(read_keyframe(r));
       if (i > 0 && !(s.keyframes[i].t > s.keyframes[i - 1].t))
         r.fail(t->get("t"), "t", "must be later than the previous keyframe's");
@@ -251,7 +269,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
     for (size_t i = 0; i < a->size(); ++i) {
       const toml::table* t = (*a)[i].as_table();
       if (!t) top.fail(&(*a)[i], fmt::format("objects[{}]", i), "must be a table");
-      TableReader r(*t, fmt::format("objects[{}]", i), source);
+      TableReader r(*t, fmt::format("objects[{}]", i), source, override_text);
       s.objects.push_back(read_object(r));
     }
   }
@@ -259,7 +277,7 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
 
   if (s.keyframes.size() < 2) top.fail(nullptr, "keyframes", "needs at least two keyframes");
   if (s.keyframes.front().t > 0 || s.keyframes.back().t < s.duration)
-    top.fail(nullptr, "keyframes", fmt::format("must span [0, duration = {}] s", s.duration));
+    top.fail_caused_by("duration", nullptr, "keyframes", fmt::format("must span [0, duration = {}] s", s.duration));
   if (s.objects.empty()) top.fail(nullptr, "objects", "needs at least one object");
   if (s.objects.size() > 64) top.fail(nullptr, "objects", fmt::format("holds {} objects; at most 64", s.objects.size()));
   return s;

@@ -49,6 +49,14 @@ TEST(Scene, OverridesApplyTomlValues) {
   const auto t = parse_scene(kMinimal, "scene.toml", {{"objects[0].texture", "\"dots\""}});
   EXPECT_EQ(t.objects[0].texture, host::sim::TextureKind::Dots);
   expect_error(kMinimal, "no table objects[3]", {{"objects[3].texture", "\"dots\""}});
+  // A bad value a --set gave is named by the argument, not by a line of the file.
+  expect_error(kMinimal, "--set duration=0: 'duration' must be positive, got 0", {{"duration", "0"}});
+  expect_error(kMinimal, "--set sensor.refractory=2: 'sensor.refractory' must lie in [0, 1], got 2",
+               {{"sensor.refractory", "2"}});
+  expect_error(kMinimal, "--set objects[0].albedo=-1: 'objects[0].albedo' must lie in [0, 1], got -1",
+               {{"objects[0].albedo", "-1"}});
+  expect_error(kMinimal, "--set camera.colour=1: 'camera.colour' is not a known scene key", {{"camera.colour", "1"}});
+  expect_error(kMinimal, "--set duration=5: 'keyframes' must span [0, duration = 5] s", {{"duration", "5"}});
 }
 
 TEST(Scene, ErrorsNameFileLineAndKey) {
