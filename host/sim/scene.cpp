@@ -52,9 +52,10 @@ class TableReader {
     if (*v < min || *v > max) fail(node, key, fmt::format("must lie in [{}, {}], got {}", min, max, *v));
     return *v;
   }
-  double positive(const std::string& key, double fallback) {
+  double positive(const std::string& key, double fallback, double max = INFINITY) {
     const double v = number(key, fallback);
     if (!(v > 0)) fail(find(key), key, fmt::format("must be positive, got {}", v));
+    if (v > max) fail(find(key), key, fmt::format("must be at most {}, got {}", max, v));
     return v;
   }
   uint32_t count(const std::string& key, uint32_t fallback, uint32_t min, uint32_t max) {
@@ -217,8 +218,9 @@ Scene parse_scene(std::string_view toml_text, const std::string& source,
   s.name = top.text("name", "scene");
   s.duration = top.positive("duration", s.duration);
   s.seed = top.count("seed", s.seed, 0, UINT32_MAX);
-  s.frame_rate = top.positive("frame_rate", s.frame_rate);
-  s.groundtruth_rate = top.positive("groundtruth_rate", s.groundtruth_rate);
+  // Bounded so that a slip of the keyboard cannot fill the disk with frames or the memory with poses.
+  s.frame_rate = top.positive("frame_rate", s.frame_rate, 1000);
+  s.groundtruth_rate = top.positive("groundtruth_rate", s.groundtruth_rate, 100000);
 
   if (const toml::table* t = top.subtable("camera")) {
     TableReader r(*t, "camera", source, override_text);

@@ -57,6 +57,9 @@ TEST(Scene, OverridesApplyTomlValues) {
                {{"objects[0].albedo", "-1"}});
   expect_error(kMinimal, "--set camera.colour=1: 'camera.colour' is not a known scene key", {{"camera.colour", "1"}});
   expect_error(kMinimal, "--set duration=5: 'keyframes' must span [0, duration = 5] s", {{"duration", "5"}});
+  // Rates that would fill the disk with frames or the memory with poses.
+  expect_error(kMinimal, "--set frame_rate=1e9: 'frame_rate' must be at most 1000, got 1000000000", {{"frame_rate", "1e9"}});
+  expect_error(kMinimal, "'groundtruth_rate' must be at most 100000, got 4294967296", {{"groundtruth_rate", "4294967296"}});
 }
 
 TEST(Scene, ErrorsNameFileLineAndKey) {
