@@ -82,7 +82,9 @@ void register_accumulate(CLI::App& app) {
   command->add_option("--t0", options->t0, "Window start, seconds (inclusive)")->required();
   command->add_option("--t1", options->t1, "Window end, seconds (exclusive)")->required();
   command->add_option("--out", options->out, "Output image: .png or .exr")->required();
-  command->add_option("--contrast", options->contrast, "Contrast threshold C")->capture_default_str();
+  command->add_option("--contrast", options->contrast, "Contrast threshold C")
+      ->capture_default_str()
+      ->check(positive_number());
   command->add_option("--width", options->width, "Sensor width (default: from the folder's first frame)")
       ->check(positive_number());
   command->add_option("--height", options->height, "Sensor height")->check(positive_number());

@@ -151,7 +151,9 @@ void register_edges(CLI::App& app) {
   command->add_option("--t0", o->t0, "Start, seconds")->required();
   command->add_option("--t1", o->t1, "End, seconds")->required();
   command->add_option("--out", o->out, "Output image (.png or .exr)")->required();
-  command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")->capture_default_str();
+  command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")
+      ->capture_default_str()
+      ->check(positive_number());
   command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
       ->check(positive_number());
   command->add_option("--height", o->height, "Sensor height")->check(positive_number());
@@ -161,11 +163,20 @@ void register_edges(CLI::App& app) {
                     "Also write OUT_points.png (edge points, normals), OUT_quadtree.png (tiles) and OUT_gaussians.png "
                     "(2D edge Gaussians, 2-sigma ellipses) of the edge-guided initialisation over the event map");
   auto* init = command->add_option_group("edge-guided initialisation (with --init-images; host/edges/edge_init.hpp)");
-  init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")->capture_default_str();
-  init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")->capture_default_str()->check(CLI::Range(1, 1000));
+  init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")
+      ->capture_default_str()
+      ->check(number_in(0, 1, true));
+  init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   init->add_option("--tile-size", o->init.tile_size, "s, quadtree top tiles, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
-  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")->capture_default_str()->check(positive_number());
-  init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")->capture_default_str()->check(CLI::Range(0, 16));
+  init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")
+      ->capture_default_str()
+      ->check(number_in(0, 180))
+      ->check(positive_number());
+  init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 12));
   add_device_options(*command, o->device);
   command->callback([o] { run_edges(*o); });
 }

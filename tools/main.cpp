@@ -55,6 +55,15 @@ CLI::Validator unsigned_64bit() {
                    fmt::format("a whole number from 0 to {}", UINT64_MAX), "UINT64");
 }
 
+CLI::Validator number_in(double lo, double hi, bool hi_open) {
+  return validator(
+      [=](const std::string& text) {
+        const std::optional<double> value = parse_whole<double>(text);
+        return value && *value >= lo && (hi_open ? *value < hi : *value <= hi);  // false for NaN
+      },
+      fmt::format("a number in [{}, {}{}", lo, hi, hi_open ? ")" : "]"), "NUMBER");
+}
+
 CLI::Validator positive_number() {
   return validator(
       [](const std::string& text) {

@@ -121,6 +121,19 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
       {"accumulate --events " + s.events.string() + " --t0 0 --t1 1 --out " + out.string(), "sensor size unknown"},
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "out.xyz").string(), "no image format"},
       {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
+      // An infinite C made a map of infinities and NaN (wrote it, exit 0).
+      {"accumulate" + ev + " --t0 0 --t1 1 --contrast inf --out " + out.string(),
+       "--contrast: 'inf' is not a positive number"},
+      {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --contrast 0 --out " +
+           out.string(),
+       "--contrast: '0' is not a positive number"},
+      // Edge-map parameters take the run config's ranges, and name the flag (NaN passed CLI::Range and
+      // reached the kernel's own check, which named no flag).
+      {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --overlap nan --out " +
+           out.string(),
+       "--overlap: 'nan' is not a number in [0, 1)"},
+      {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --sigma -1 --out " + out.string(),
+       "--sigma: '-1' is not a number in [0, 100]"},
       {"accumulate --events " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
        "--width: '0' is not a positive number"},
       {"depth --data " + s.events.string() + " --t0 0 --t1 1 --trajectory " + s.events.string() +
