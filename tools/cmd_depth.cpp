@@ -116,10 +116,10 @@ void run_depth(const DepthOptions& o) {
   const host::Trajectory trajectory = host::read_tum(o.trajectory);
   if (trajectory.empty()) host::throw_in_file(o.trajectory, "holds no poses");
   const double reference = o.reference_time.value_or(o.t0);
-  for (double t : {o.t0, o.t1, reference})
-    if (t < trajectory.start_time() || t > trajectory.end_time())
-      throw InputError(fmt::format("{}: time {} s is outside the trajectory's span [{}, {}] s", o.trajectory.string(),
-                                   t, trajectory.start_time(), trajectory.end_time()));
+  for (const auto& [flag, t] : {std::pair{"--t0", o.t0}, {"--t1", o.t1}, {"--reference-time", reference}})
+    if (!(t >= trajectory.start_time() && t <= trajectory.end_time()))  // NaN too
+      throw InputError(fmt::format("{} {} s is outside the span [{}, {}] s of the trajectory {}", flag, t,
+                                   trajectory.start_time(), trajectory.end_time(), o.trajectory.string()));
   // TUM files hold camera-to-world; the sweep takes world-to-camera.
   auto world_to_camera = [&](double t) {
     return trajectory.pose_at(t, host::OutOfRange::Clamp).inverse(Eigen::Isometry);

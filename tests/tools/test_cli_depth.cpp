@@ -115,7 +115,12 @@ TEST(CliDepth, RefusesTimesOutsideTheTrajectoryAndAnInvertedRange) {
   TempDir dir;
   CliResult r = run_cli(sweep_command(dir / "a.exr", " --reference-time 7"));
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_TRUE(has(r.output, "groundtruth.txt") && has(r.output, "outside the trajectory")) << r.output;
+  EXPECT_TRUE(has(r.output, "--reference-time 7 s is outside the span") && has(r.output, "groundtruth.txt"))
+      << r.output;
+  // NaN is outside every span (it compared false both ways and reached the pose lookup).
+  r = run_cli(sweep_command(dir / "a.exr", " --reference-time nan"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "--reference-time nan s is outside the span")) << r.output;
   r = run_cli("depth --data " + room().string() + " --trajectory " + (room() / "groundtruth.txt").string() +
               " --t0 0 --t1 0.3 --depth-min 6 --depth-max 2 --out " + (dir / "b.exr").string());
   EXPECT_NE(r.exit_code, 0);
