@@ -120,7 +120,10 @@ void register_bench(CLI::App& app) {
   auto primitives = std::make_shared<BenchOptions>();
   primitives->sizes = {1u << 20, 1u << 24};
   auto* p = bench->add_subcommand("primitives", "Scan, radix sort and reductions of uint32/float");
-  p->add_option("--sizes", primitives->sizes, "Element counts")->capture_default_str()->delimiter(',');
+  p->add_option("--sizes", primitives->sizes, "Element counts")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(1u, 100'000'000u));
   p->add_option("--repeats", primitives->repeats, "Timed runs per row")->capture_default_str()->check(CLI::Range(1, 1000));
   add_device_options(*p, primitives->device);
   p->callback([primitives] { bench_primitives(*primitives); });

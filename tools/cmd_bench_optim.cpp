@@ -115,7 +115,10 @@ void bench_optim(const BenchOptimOptions& o) {
 void register_bench_optim(CLI::App& bench) {
   auto o = std::make_shared<BenchOptimOptions>();
   auto* command = bench.add_subcommand("optim", "Adam step, density statistics and densify on random scenes");
-  command->add_option("--sizes", o->sizes, "Gaussian counts")->capture_default_str()->delimiter(',');
+  command->add_option("--sizes", o->sizes, "Gaussian counts")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(1u, 100'000'000u));
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 1000));
   add_device_options(*command, o->device);
   command->callback([o] { bench_optim(*o); });
