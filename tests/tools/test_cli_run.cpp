@@ -201,6 +201,20 @@ TEST(CliRun, AModelLargerThanTheDeviceFailsBeforeItsOutputFolder) {
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
 
+// Without a Vulkan driver the run fails before its output folder exists (it used to leave one
+// with an empty log.txt, which the next attempt then needed --force for).
+TEST(CliRun, NoVulkanDriverFailsBeforeItsOutputFolder) {
+  TempDir dir;
+  const std::string none = (dir / "none.json").string();
+  // Both names of the loader's driver list (VK_DRIVER_FILES takes precedence where it is known).
+  const CliResult r = run_shell("env -u VK_ADD_DRIVER_FILES VK_DRIVER_FILES=" + none + " VK_ICD_FILENAMES=" + none + " " +
+                                E2EGS_BINARY + " run --data " + tiny_dataset().string() + " --out " +
+                                (dir / "o").string() + " --preset tiny --quiet");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "e2egs: error: no Vulkan 1.2 driver found")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
 TEST(CliRun, AChunkWithoutEventsIsSkippedAndItsPoseContinuesAtConstantVelocity) {
   TempDir dir;
   const fs::path data = tiny_dataset(), gap = dir / "gap";
