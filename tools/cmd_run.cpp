@@ -247,9 +247,9 @@ int run(const RunOptions& o) {
         [] { return interrupted(); },
         [&](const host::pipeline::Progress& p) {
           const std::string line =
-              fmt::format("{:<8} chunk {:>4}/{:<4} it {:>5}/{:<5} loss {:.5g}  {:.2f} M ev/s  {} Gaussians  ETA {:.0f} s",
+              fmt::format("{:<8} chunk {:>4}/{:<4} it {:>5}/{:<5} loss {:.5g}  {:.2f} M ev/s  {} Gaussians  ETA {}",
                           p.stage, p.chunk + 1, p.chunks, p.iteration, p.iterations, p.loss, p.events_per_second * 1e-6,
-                          p.gaussians, p.eta_seconds);
+                          p.gaussians, p.eta_seconds < 0 ? std::string("--") : fmt::format("{:.0f} s", p.eta_seconds));
           note(line);
           if (!o.quiet) std::fprintf(stderr, "\r%s   ", line.c_str());
         },

@@ -150,7 +150,15 @@ struct Reconstruction::State {
   std::vector<Insertion> insertions;
   std::vector<TrackingError> oracle_errors, retrack_errors;
   uint64_t events_used = 0;
-  Clock::time_point started = Clock::now();
+  // Where the rates behind events/s and the ETA start: after the run's first iteration, which also
+  // builds the pipelines (seconds on lavapipe) and follows the one-off motion sweep, so that neither
+  // is extrapolated over the rest of the run.
+  struct RateStart {
+    Clock::time_point time;
+    uint32_t iterations = 0;
+    uint64_t events = 0;
+  };
+  std::optional<RateStart> rate_start;
   size_t current_chunk = 0;
 
   std::function<bool()> interrupted;
@@ -611,6 +619,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     }
     loss = report.loss;
     ++iterations_done;
+    if (!rate_start) rate_start = RateStart{Clock::now(), iterations_done, events_used};
     if (config.run.dump_every > 0 && !dump_folder.empty() && iterations_done % config.run.dump_every == 0) {
       const SampledWindow& w = sampled.back();
       const size_t chunk = static_cast<size_t>(std::upper_bound(boundaries.begin(), boundaries.end(), w.t0) -
@@ -631,7 +640,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
         trainer.reset_opacity(0.01f);
     }
     if (progress && (it % 10 == 0 || it + 1 == spec.iterations)) {
-      const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+      const double elapsed = std::chrono::duration<double>(Clock::now() - rate_start->time).count();
+      const uint32_t timed = iterations_done - rate_start->iterations;
       Progress p;
       p.stage = spec.name;
       p.chunk = current_chunk;
@@ -639,8 +649,9 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
       p.iteration = it + 1;
       p.iterations = spec.iterations;
       p.loss = loss;
-      p.events_per_second = elapsed > 0 ? double(events_used) / elapsed : 0.0;
-      p.eta_seconds = iterations_done > 0 ? elapsed / iterations_done * (iterations_planned - std::min(iterations_planned, iterations_done)) : 0.0;
+      p.events_per_second = timed > 0 && elapsed > 0 ? double(events_used - rate_start->events) / elapsed : 0.0;
+      p.eta_seconds = timed > 0 ? elapsed / timed * (iterations_planned - std::min(iterations_planned, iterations_done))
+                                : -1.0;
       p.gaussians = trainer.model().count();
       progress(p);
     }

@@ -51,8 +51,11 @@ struct Progress {
   size_t chunk = 0, chunks = 0;
   uint32_t iteration = 0, iterations = 0;  // within the stage
   double loss = 0.0;
-  double events_per_second = 0.0;  // events accumulated into windows, per wall second
-  double eta_seconds = 0.0;        // estimated from the schedule and the mean iteration time
+  // Events accumulated into windows per wall second, and the time left from the schedule at the
+  // mean time an iteration has taken, both since the run's first iteration; 0 and -1 (unknown)
+  // until a second one has run.
+  double events_per_second = 0.0;
+  double eta_seconds = -1.0;
   uint32_t gaussians = 0;
 };
 

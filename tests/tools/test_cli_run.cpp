@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 namespace e2egs::testing {
@@ -275,6 +276,22 @@ TEST(CliRun, TimeWindowReconstructsOnlyItsEvents) {
   }
   EXPECT_EQ(rendered, 3u);  // the frames at 0.15, 0.2 and 0.25 s
   EXPECT_TRUE(has(read_text(dir / "run/log.txt"), "events in [0.1")) << read_text(dir / "run/log.txt");
+}
+
+// The progress lines' ETA is unknown until a second iteration has run (the first also builds the
+// pipelines, and follows the motion sweep), then counts down to 0.
+TEST(CliRun, ProgressShowsAnEtaOnceTheIterationTimeIsKnown) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::string> lines;
+  std::istringstream log(read_text(dir / "run/log.txt"));
+  for (std::string line; std::getline(log, line);)
+    if (has(line, " ETA ")) lines.push_back(line);
+  ASSERT_GE(lines.size(), 3u);
+  EXPECT_TRUE(has(lines.front(), "it     1/") && has(lines.front(), "ETA --")) << lines.front();
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_TRUE(std::regex_search(lines[i], std::regex("ETA [0-9]+ s$"))) << lines[i];
+  EXPECT_TRUE(has(lines.back(), "ETA 0 s")) << lines.back();
 }
 
 TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
