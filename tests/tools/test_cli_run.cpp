@@ -290,7 +290,8 @@ TEST(CliRun, ProgressShowsAnEtaOnceTheIterationTimeIsKnown) {
     if (has(line, " ETA ")) lines.push_back(line);
   ASSERT_GE(lines.size(), 3u);
   EXPECT_TRUE(has(lines.front(), "it     1/") && has(lines.front(), "ETA --")) << lines.front();
-  for (size_t i = 1; i < lines.size(); ++i) EXPECT_TRUE(std::regex_search(lines[i], std::regex("ETA [0-9]+ s$"))) << lines[i];
+  for (size_t i = 1; i < lines.size(); ++i)
+    EXPECT_TRUE(std::regex_search(lines[i], std::regex("ETA [0-9]+ s$"))) << lines[i];
   EXPECT_TRUE(has(lines.back(), "ETA 0 s")) << lines.back();
 }
 
