@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -256,7 +257,7 @@ int run(const RunOptions& o) {
         warn);
   } catch (const host::pipeline::Interrupted&) {
     run_context.status = "interrupted";
-    status = 130;
+    status = 128 + (interrupt_signal() != 0 ? interrupt_signal() : SIGINT);
   } catch (const host::pipeline::DivergenceError& e) {
     run_context.status = std::string("diverged: ") + e.what();
     std::fprintf(stderr, "\ne2egs run: error: %s\n", e.what());
@@ -296,7 +297,8 @@ int run(const RunOptions& o) {
     fmt::print("{}\n", metrics);
   }
   note(fmt::format("{} after {:.1f} s; outputs in {}", run_context.status, run_context.wall_seconds, o.out.string()));
-  if (status == 130) std::fprintf(stderr, "e2egs run: interrupted; the state reached is saved in %s\n", o.out.c_str());
+  if (run_context.status == "interrupted")
+    std::fprintf(stderr, "e2egs run: interrupted; the state reached is saved in %s\n", o.out.c_str());
   return status;
 }
 

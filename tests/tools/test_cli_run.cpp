@@ -116,7 +116,11 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
   EXPECT_EQ(read_text(dir / "taken/keep.txt"), "mine");
 }
 
-TEST(CliRun, CtrlCSavesTheStateReached) {
+// Ctrl-C, and SIGTERM as a batch system sends it at a time limit.
+class CliRunSignal : public ::testing::TestWithParam<std::pair<const char*, int>> {};
+
+TEST_P(CliRunSignal, SavesTheStateReached) {
+  const auto [signal, exit_code] = GetParam();
   TempDir dir;
   const fs::path data = tiny_dataset();
   const fs::path out = dir / "run", console = dir / "console.txt";
@@ -126,10 +130,10 @@ TEST(CliRun, CtrlCSavesTheStateReached) {
   const std::string command = std::string(E2EGS_BINARY) + " run --data " + data.string() + " --out " + out.string() +
                               " --preset tiny --set init.iterations=5000 > " + console.string() +
                               " 2>&1 & pid=$!; for i in $(seq 1200); do grep -q 'ETA' " + console.string() +
-                              " && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo rc=$?; cat " +
+                              " && break; sleep 0.1; done; kill -" + signal + " $pid; wait $pid; echo rc=$?; cat " +
                               console.string();
   const CliResult r = run_shell(command);
-  EXPECT_TRUE(has(r.output, "rc=130")) << r.output;
+  EXPECT_TRUE(has(r.output, fmt::format("rc={}", exit_code))) << r.output;
   EXPECT_TRUE(has(r.output, "interrupted; the state reached is saved in " + out.string())) << r.output;
   // What was reached is written whole: the knots so far, the Gaussians, the config and the log.
   const host::Trajectory trajectory = host::read_tum(out / "trajectory.txt");
@@ -143,6 +147,10 @@ TEST(CliRun, CtrlCSavesTheStateReached) {
   for (const auto& entry : fs::directory_iterator(out))
     EXPECT_FALSE(has(entry.path().filename().string(), ".tmp-")) << entry.path();
 }
+
+INSTANTIATE_TEST_SUITE_P(CtrlCAndSigterm, CliRunSignal,
+                         ::testing::Values(std::pair{"INT", 130}, std::pair{"TERM", 143}),
+                         [](const auto& info) { return std::string("SIG") + info.param.first; });
 
 // After a run stopped for divergence in `stage`: what is written whole is the state before that
 // stage, finite knots and Gaussians of ordinary colours, and nothing is evaluated.
