@@ -150,7 +150,9 @@ TEST_P(CliRunSignal, SavesTheStateReached) {
 
 INSTANTIATE_TEST_SUITE_P(CtrlCAndSigterm, CliRunSignal,
                          ::testing::Values(std::pair{"INT", 130}, std::pair{"TERM", 143}),
-                         [](const auto& info) { return std::string("SIG") + info.param.first; });
+                         [](const ::testing::TestParamInfo<CliRunSignal::ParamType>& test) {
+                           return std::string("SIG") + test.param.first;
+                         });
 
 // After a run stopped for divergence in `stage`: what is written whole is the state before that
 // stage, finite knots and Gaussians of ordinary colours, and nothing is evaluated.
