@@ -3,7 +3,6 @@
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
 #include "host/events/dataset.hpp"
-#include "host/events/ecd_reader.hpp"
 #include "host/gpu/event_maps.hpp"
 #include "host/io/atomic_write.hpp"
 #include "host/io/image_io.hpp"
@@ -22,18 +21,14 @@ namespace e2egs::tools {
 namespace {
 
 struct AccumulateOptions {
-  std::filesystem::path events;
-  std::string format;  // empty: detect
-  double t0 = 0, t1 = 0;
+  EventWindowOptions window;
   std::filesystem::path out;
   float contrast = 0.2f;
-  uint32_t width = 0, height = 0;
   DeviceOptions device;
 };
 
 void run_accumulate(const AccumulateOptions& o) {
   using host::InputError;
-  if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
   if (!(o.contrast > 0)) throw InputError(fmt::format("--contrast must be positive, got {}", o.contrast));
   host::check_writable(o.out);
   if (!std::unique_ptr<OIIO::ImageOutput>(OIIO::ImageOutput::create(o.out.string())))
@@ -41,14 +36,14 @@ void run_accumulate(const AccumulateOptions& o) {
                                  o.out.extension().string()));
 
   const auto start = std::chrono::steady_clock::now();
-  const EventInput input = read_event_window(o.events, o.format, o.width, o.height, o.t0, o.t1);
+  const EventInput input = read_event_window(o.window);
   const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const host::EventStream& events = input.events;
   const std::optional<host::SensorSize> sensor = input.sensor;
   const std::filesystem::path& file = input.file;
   const host::EventFormat format = input.format;
   const size_t first = 0, last = events.size();
-  fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.t0, o.t1, file.string(),
+  fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.window.t0, o.window.t1, file.string(),
              host::event_format_name(format), read_s);
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
@@ -60,7 +55,7 @@ void run_accumulate(const AccumulateOptions& o) {
                                                            {o.contrast, o.contrast}, o.device.profile ? &profiler : nullptr);
   host::write_signed_map(o.out, sensor->width, sensor->height, maps.maps);
   fmt::print("wrote {} ({}x{}, {} events in [{}, {}) s, contrast {}) on {}\n", o.out.string(), sensor->width,
-             sensor->height, last - first, o.t0, o.t1, o.contrast, context.info().name);
+             sensor->height, last - first, o.window.t0, o.window.t1, o.contrast, context.info().name);
   if (o.device.profile) fmt::print("{}", profiler.report());
 }
 
@@ -73,21 +68,11 @@ void register_accumulate(CLI::App& app) {
       "Accumulate the events of [t0, t1) into an event map E = C * sum(polarity) per pixel.\n"
       "PNG output: diverging colour map (red positive, blue negative) normalised to the 99th\n"
       "percentile of |E|. EXR output: the raw float values of E, one channel.");
-  command->add_option("--events", options->events,
-                      "Event data: an ECD events.txt or folder, a TUM-VIE *events*.h5 or folder, or a Replica "
-                      "gray_events_data.npy or folder")
-      ->required()
-      ->check(CLI::ExistingPath);
-  command->add_option("--format", options->format, "ecd, tum-vie or replica (default: detected from the path)");
-  command->add_option("--t0", options->t0, "Window start, seconds (inclusive)")->required();
-  command->add_option("--t1", options->t1, "Window end, seconds (exclusive)")->required();
+  add_event_window_options(*command, options->window, "--events");
   command->add_option("--out", options->out, "Output image: .png or .exr")->required();
   command->add_option("--contrast", options->contrast, "Contrast threshold C")
       ->capture_default_str()
       ->check(positive_number());
-  command->add_option("--width", options->width, "Sensor width (default: from the folder's first frame)")
-      ->check(positive_number());
-  command->add_option("--height", options->height, "Sensor height")->check(positive_number());
   add_device_options(*command, options->device);
   command->callback([options] { run_accumulate(*options); });
 }

@@ -26,11 +26,9 @@ namespace fs = std::filesystem;
 using host::InputError;
 
 struct DepthOptions {
-  fs::path data, trajectory, calib, out, groundtruth;
-  std::string format;
-  double t0 = 0, t1 = 0;
+  EventWindowOptions window;
+  fs::path trajectory, calib, out, groundtruth;
   std::optional<double> reference_time;
-  uint32_t width = 0, height = 0;
   host::pipeline::EventDepthSettings sweep;
   // --focus-profile: the time the trajectory is bent at, the bend's half-width, its steps, and the
   // depth at which a step and its compensating pan move a point on the optical axis alike.
@@ -50,7 +48,7 @@ void print_focus_profile(const DepthOptions& o, const host::EventStream& events,
   const double depth = o.profile_depth.value_or(2.0 / (1.0 / o.sweep.depth_min + 1.0 / o.sweep.depth_max));
   host::pipeline::EventDepthSettings sweep = o.sweep;
   sweep.depth_map = false;
-  const Eigen::Isometry3d reference = world_to_camera(o.reference_time.value_or(o.t0));
+  const Eigen::Isometry3d reference = world_to_camera(o.reference_time.value_or(o.window.t0));
   auto focus = [&](const host::Vector6d& delta) {
     auto bent = [&](double t) {
       const double w = std::max(0.0, 1.0 - std::abs(t - T) / width);
@@ -108,15 +106,15 @@ void compare(const host::pipeline::DepthImage& estimate, const fs::path& groundt
 }
 
 void run_depth(const DepthOptions& o) {
-  const EventInput in = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
+  const EventInput in = read_event_window(o.window);
   const fs::path calib = o.calib.empty() ? in.file.parent_path() / "calib.txt" : o.calib;
   const host::CameraModel model = host::read_ecd_calibration(calib, in.sensor);
   const host::PinholeIntrinsics& k = model.intrinsics();
   const host::PinholeCamera camera{float(k.fx), float(k.fy), float(k.cx), float(k.cy), in.sensor.width, in.sensor.height};
   const host::Trajectory trajectory = host::read_tum(o.trajectory);
   if (trajectory.empty()) host::throw_in_file(o.trajectory, "holds no poses");
-  const double reference = o.reference_time.value_or(o.t0);
-  for (const auto& [flag, t] : {std::pair{"--t0", o.t0}, {"--t1", o.t1}, {"--reference-time", reference}})
+  const double reference = o.reference_time.value_or(o.window.t0);
+  for (const auto& [flag, t] : {std::pair{"--t0", o.window.t0}, {"--t1", o.window.t1}, {"--reference-time", reference}})
     if (!(t >= trajectory.start_time() && t <= trajectory.end_time()))  // NaN too
       throw InputError(fmt::format("{} {} s is outside the span [{}, {}] s of the trajectory {}", flag, t,
                                    trajectory.start_time(), trajectory.end_time(), o.trajectory.string()));
@@ -125,8 +123,9 @@ void run_depth(const DepthOptions& o) {
     return trajectory.pose_at(t, host::OutOfRange::Clamp).inverse(Eigen::Isometry);
   };
   if (o.profile_time) {
-    if (*o.profile_time < o.t0 || *o.profile_time > o.t1)
-      throw InputError(fmt::format("--focus-profile {} s is outside [--t0, --t1] = [{}, {}] s", *o.profile_time, o.t0, o.t1));
+    if (*o.profile_time < o.window.t0 || *o.profile_time > o.window.t1)
+      throw InputError(fmt::format("--focus-profile {} s is outside [--t0, --t1] = [{}, {}] s", *o.profile_time,
+                                   o.window.t0, o.window.t1));
     print_focus_profile(o, in.events, camera, world_to_camera);
     return;
   }
@@ -153,16 +152,10 @@ void register_depth(CLI::App& app) {
       "--focus-profile T prints instead how the focus changes when every pose near T is moved by\n"
       "Exp(w(t) delta) (w: a hat of --profile-width around T), along each camera axis and along the step-\n"
       "for-pan and step-for-tilt combinations that keep a point at --profile-depth on the optical axis.");
-  command->add_option("--data", o->data, "Event data (as for run)")->required();
-  command->add_option("--format", o->format, "Event layout (default: detected)");
+  add_event_window_options(*command, o->window);
   command->add_option("--trajectory", o->trajectory, "TUM trajectory, camera-to-world")->required()->check(CLI::ExistingFile);
   command->add_option("--calib", o->calib, "ECD calib.txt (default: beside the events)");
-  command->add_option("--t0", o->t0, "Start of the events, seconds")->required();
-  command->add_option("--t1", o->t1, "End of the events, seconds")->required();
   command->add_option("--reference-time", o->reference_time, "Time of the view whose depth is swept (default: t0)");
-  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
-      ->check(positive_number());
-  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   command->add_option("--planes", o->sweep.planes, "Depth planes")->capture_default_str()->check(CLI::Range(2u, 4096u));
   command->add_option("--depth-min", o->sweep.depth_min, "Nearest plane")->capture_default_str()->check(positive_number());
   command->add_option("--depth-max", o->sweep.depth_max, "Farthest plane")->capture_default_str()->check(positive_number());

@@ -9,7 +9,6 @@
 #include "host/edges/edge_map.hpp"
 #include "host/events/dataset.hpp"
 #include "host/gpu/edge_maps.hpp"
-#include "host/events/ecd_reader.hpp"
 #include "host/io/atomic_write.hpp"
 #include "host/io/image_io.hpp"
 #include "host/io/input_error.hpp"
@@ -29,11 +28,9 @@ namespace e2egs::tools {
 namespace {
 
 struct EdgesOptions {
-  std::filesystem::path data, out;
-  std::string format;
-  double t0 = 0, t1 = 0;
+  EventWindowOptions window;
+  std::filesystem::path out;
   float contrast = 0.2f;
-  uint32_t width = 0, height = 0;
   EdgeMapOptions edge;
   bool cpu = false;
   bool init_images = false;
@@ -94,17 +91,17 @@ void run_edges(EdgesOptions o) {
   if (o.init_images)
     for (const char* suffix : kInitPictures) host::check_writable(beside(o.out, suffix, ".png"));
 
-  const EventInput input = read_event_window(o.data, o.format, o.width, o.height, o.t0, o.t1);
+  const EventInput input = read_event_window(o.window);
   const host::EventStream& events = input.events;
   const host::SensorSize* sensor = &input.sensor;
   if (params.patch_size > std::min(sensor->width, sensor->height))
     throw InputError(fmt::format("--patch-size {} exceeds the {}x{} sensor of {}: a patch must fit in the image",
-                                 params.patch_size, sensor->width, sensor->height, o.data.string()));
+                                 params.patch_size, sensor->width, sensor->height, o.window.data.string()));
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
   const host::DeviceEvents device_events(context, events);
-  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.t0, o.t1, params.windows,
+  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.window.t0, o.window.t1, params.windows,
                                              {o.contrast, o.contrast});
   host::EdgeMapResult result;
   if (o.cpu) {
@@ -131,7 +128,7 @@ void run_edges(EdgesOptions o) {
   write_scalar(beside(o.out, "_scores"), sensor->width, sensor->height, scores.values);
   fmt::print("edge map of {} events in {} windows over [{}, {}) s: {} of {} patches above tau = {:.4g}; wrote {}, "
              "{}, {}\n",
-             maps.events, params.windows, o.t0, o.t1, result.edge_patches, result.patches.size(), result.tau,
+             maps.events, params.windows, o.window.t0, o.window.t1, result.edge_patches, result.patches.size(), result.tau,
              o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
   if (o.init_images) write_init_images(o, *sensor, maps, result.map);
 }
@@ -146,17 +143,11 @@ void register_edges(CLI::App& app) {
       "OUT_scores (per pixel, the largest score of the patches covering it). PNG: scaled to the maximum;\n"
       "EXR: raw values. Parameters and their defaults: host/edges/edge_map.hpp. GPU kernels by default\n"
       "(shaders/edges/), tested against the CPU reference that --cpu runs.");
-  command->add_option("--data", o->data, "Event data (any supported layout)")->required()->check(CLI::ExistingPath);
-  command->add_option("--format", o->format, "ecd, tum-vie or replica (default: detected)");
-  command->add_option("--t0", o->t0, "Start, seconds")->required();
-  command->add_option("--t1", o->t1, "End, seconds")->required();
+  add_event_window_options(*command, o->window);
   command->add_option("--out", o->out, "Output image (.png or .exr)")->required();
   command->add_option("--contrast", o->contrast, "Contrast threshold C of the event maps")
       ->capture_default_str()
       ->check(positive_number());
-  command->add_option("--width", o->width, "Sensor width (default: from an images.txt frame)")
-      ->check(positive_number());
-  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
   add_edge_map_options(*command, o->edge);
   command->add_flag("--cpu", o->cpu, "Use the double-precision CPU reference instead of the GPU kernels");
   command->add_flag("--init-images", o->init_images,
