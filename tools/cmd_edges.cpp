@@ -156,15 +156,14 @@ void register_edges(CLI::App& app) {
   auto* init = command->add_option_group("edge-guided initialisation (with --init-images; host/edges/edge_init.hpp)");
   init->add_option("--edge-threshold", o->init.edge_threshold, "Edge point: M > this")
       ->capture_default_str()
-      ->check(number_in(0, 1, true));
+      ->check(number_in(0, 1, Ends::OpenAbove));
   init->add_option("--neighbours", o->init.neighbours, "k of the PCA normals")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   init->add_option("--tile-size", o->init.tile_size, "s, quadtree top tiles, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
   init->add_option("--angle-threshold", o->init.angle_threshold_deg, "theta, degrees")
       ->capture_default_str()
-      ->check(number_in(0, 180))
-      ->check(positive_number());
+      ->check(number_in(0, 180, Ends::OpenBelow));
   init->add_option("--max-depth", o->init.max_depth, "D, quadtree depth")
       ->capture_default_str()
       ->check(CLI::Range(0, 12));

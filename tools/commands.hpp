@@ -20,8 +20,9 @@ void add_device_options(CLI::App& command, DeviceOptions& options);
 CLI::Validator unsigned_64bit();
 // A finite number above 0, said in one short line (CLI::PositiveNumber prints DBL_MAX in full).
 CLI::Validator positive_number();
-// A finite number in [lo, hi] ([lo, hi) with hi_open); NaN and infinities are refused.
-CLI::Validator number_in(double lo, double hi, bool hi_open = false);
+// A finite number in [lo, hi], or with one end open; NaN and infinities are refused.
+enum class Ends { Closed, OpenAbove, OpenBelow };  // [lo, hi], [lo, hi), (lo, hi]
+CLI::Validator number_in(double lo, double hi, Ends ends = Ends::Closed);
 
 void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);

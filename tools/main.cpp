@@ -55,13 +55,17 @@ CLI::Validator unsigned_64bit() {
                    fmt::format("a whole number from 0 to {}", UINT64_MAX), "UINT64");
 }
 
-CLI::Validator number_in(double lo, double hi, bool hi_open) {
+CLI::Validator number_in(double lo, double hi, Ends ends) {
   return validator(
       [=](const std::string& text) {
         const std::optional<double> value = parse_whole<double>(text);
-        return value && *value >= lo && (hi_open ? *value < hi : *value <= hi);  // false for NaN
+        if (!value) return false;
+        const double v = *value;  // every comparison below is false for NaN
+        return (ends == Ends::OpenBelow ? v > lo : v >= lo) && (ends == Ends::OpenAbove ? v < hi : v <= hi);
       },
-      fmt::format("a number in [{}, {}{}", lo, hi, hi_open ? ")" : "]"), "NUMBER");
+      fmt::format("a number in {}{}, {}{}", ends == Ends::OpenBelow ? "(" : "[", lo, hi,
+                  ends == Ends::OpenAbove ? ")" : "]"),
+      "NUMBER");
 }
 
 CLI::Validator positive_number() {

@@ -134,6 +134,9 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
        "--overlap: 'nan' is not a number in [0, 1)"},
       {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --sigma -1 --out " + out.string(),
        "--sigma: '-1' is not a number in [0, 100]"},
+      {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --angle-threshold 0 --out " +
+           out.string(),
+       "--angle-threshold: '0' is not a number in (0, 180]"},
       {"accumulate --events " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
        "--width: '0' is not a positive number"},
       {"depth --data " + s.events.string() + " --t0 0 --t1 1 --trajectory " + s.events.string() +
