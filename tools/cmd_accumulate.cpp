@@ -43,8 +43,8 @@ void run_accumulate(const AccumulateOptions& o) {
   const std::filesystem::path& file = input.file;
   const host::EventFormat format = input.format;
   const size_t first = 0, last = events.size();
-  fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.window.t0, o.window.t1, file.string(),
-             host::event_format_name(format), read_s);
+  fmt::print("read {} events of [{}, {}) s from {} ({}) in {:.3f} s\n", events.size(), o.window.t0, o.window.t1,
+             file.string(), host::event_format_name(format), read_s);
 
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);

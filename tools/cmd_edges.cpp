@@ -101,7 +101,8 @@ void run_edges(EdgesOptions o) {
   engine::Context context({.device = o.device.device, .validation = o.device.validation});
   engine::PipelineCache cache(context);
   const host::DeviceEvents device_events(context, events);
-  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.window.t0, o.window.t1, params.windows,
+  const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.window.t0, o.window.t1,
+                                             params.windows,
                                              {o.contrast, o.contrast});
   host::EdgeMapResult result;
   if (o.cpu) {
@@ -128,8 +129,8 @@ void run_edges(EdgesOptions o) {
   write_scalar(beside(o.out, "_scores"), sensor->width, sensor->height, scores.values);
   fmt::print("edge map of {} events in {} windows over [{}, {}) s: {} of {} patches above tau = {:.4g}; wrote {}, "
              "{}, {}\n",
-             maps.events, params.windows, o.window.t0, o.window.t1, result.edge_patches, result.patches.size(), result.tau,
-             o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
+             maps.events, params.windows, o.window.t0, o.window.t1, result.edge_patches, result.patches.size(),
+             result.tau, o.out.string(), beside(o.out, "_raw").string(), beside(o.out, "_scores").string());
   if (o.init_images) write_init_images(o, *sensor, maps, result.map);
 }
 

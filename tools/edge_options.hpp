@@ -30,7 +30,9 @@ inline void add_edge_map_options(CLI::App& command, EdgeMapOptions& o) {
   host::EdgeMapParams& p = o.params;
   command.add_option("--windows", p.windows, "T, event maps")->capture_default_str()->check(CLI::Range(2, 64));
   command.add_option("--patch-size", p.patch_size, "p, pixels")->capture_default_str()->check(CLI::Range(1, 4096));
-  command.add_option("--overlap", p.overlap, "rho, in [0, 1)")->capture_default_str()->check(number_in(0, 1, Ends::OpenAbove));
+  command.add_option("--overlap", p.overlap, "rho, in [0, 1)")
+      ->capture_default_str()
+      ->check(number_in(0, 1, Ends::OpenAbove));
   command.add_option("--sigma", p.sigma, "G_sigma on each event map, pixels")
       ->capture_default_str()
       ->check(number_in(0, 100));

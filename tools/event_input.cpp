@@ -20,7 +20,8 @@ void add_event_window_options(CLI::App& command, EventWindowOptions& o, const st
   command.add_option("--format", o.format, "ecd, tum-vie or replica (default: detected from the path)");
   command.add_option("--t0", o.t0, "Window start, seconds (inclusive)")->required();
   command.add_option("--t1", o.t1, "Window end, seconds (exclusive)")->required();
-  command.add_option("--width", o.width, "Sensor width (default: from the first frame of an images.txt beside the events)")
+  command
+      .add_option("--width", o.width, "Sensor width (default: from the first frame of an images.txt beside the events)")
       ->check(positive_number());
   command.add_option("--height", o.height, "Sensor height")->check(positive_number());
 }
