@@ -29,7 +29,6 @@ struct AccumulateOptions {
 
 void run_accumulate(const AccumulateOptions& o) {
   using host::InputError;
-  if (!(o.contrast > 0)) throw InputError(fmt::format("--contrast must be positive, got {}", o.contrast));
   host::check_writable(o.out);
   if (!std::unique_ptr<OIIO::ImageOutput>(OIIO::ImageOutput::create(o.out.string())))
     throw InputError(fmt::format("{}: no image format for extension '{}' (use .png or .exr)", o.out.string(),

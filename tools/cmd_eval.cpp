@@ -131,9 +131,6 @@ void run_eval(const EvalOptions& o) {
     throw InputError(o.renders.empty() ? "--frames needs --renders" : "--renders needs --frames");
   if (depths && (o.depths.empty() || o.depth_frames.empty()))
     throw InputError(o.depths.empty() ? "--depth-frames needs --depths" : "--depths needs --depth-frames");
-  if (!(o.depth_scale > 0 && std::isfinite(o.depth_scale)))
-    throw InputError(fmt::format("--depth-scale must be positive and finite, got {}", o.depth_scale));
-  if (!(o.max_dt >= 0)) throw InputError(fmt::format("--max-dt must be >= 0, got {}", o.max_dt));
   const host::Alignment alignment = host::parse_alignment(o.align);
   if (!o.json.empty()) host::check_writable(o.json);
   if (!o.report.empty()) host::check_writable(o.report);
@@ -228,13 +225,16 @@ void register_eval(CLI::App& app) {
   command->add_option("--est", o->est, "Estimated trajectory (TUM)");
   command->add_option("--gt", o->gt, "Ground-truth trajectory (TUM)");
   command->add_option("--align", o->align, "Alignment: se3, sim3 or none")->capture_default_str();
-  command->add_option("--max-dt", o->max_dt, "Largest timestamp difference of a pair, seconds")->capture_default_str();
+  command->add_option("--max-dt", o->max_dt, "Largest timestamp difference of a pair, seconds")
+      ->capture_default_str()
+      ->check(non_negative_number());
   command->add_option("--renders", o->renders, "Folder of renders with an images.txt (or the list itself)");
   command->add_option("--frames", o->frames, "Ground-truth images.txt");
   command->add_option("--depths", o->depths, "Folder of depth renders with a depth.txt (or the list itself)");
   command->add_option("--depth-frames", o->depth_frames, "Ground-truth depth.txt");
   command->add_option("--depth-scale", o->depth_scale, "Scale applied to the rendered depths (e.g. the Sim(3) scale)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive_number());
   command->add_option("--json", o->json, "Write every number (with per-pose and per-frame values) as JSON");
   command->add_option("--report", o->report, "Write a self-contained HTML report (plots, metrics, image pairs)");
   command->callback([o] { run_eval(*o); });

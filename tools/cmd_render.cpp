@@ -44,7 +44,6 @@ struct RenderOptions {
 };
 
 host::SensorSize image_size(const RenderOptions& o) {
-  if ((o.width == 0) != (o.height == 0)) throw InputError("--width and --height go together");
   if (o.width > kMaxImageSide || o.height > kMaxImageSide)
     throw InputError(fmt::format("--width and --height must be at most {}, got {}x{}", kMaxImageSide, o.width, o.height));
   if (o.width > 0) return {o.width, o.height};
@@ -114,8 +113,6 @@ class ProgressLine {
 };
 
 void run_render(const RenderOptions& o) {
-  if (!(o.background >= 0 && o.background <= 1))
-    throw InputError(fmt::format("--background must be in [0, 1], got {}", o.background));
   const host::SensorSize size = image_size(o);
   const host::CameraModel model = host::read_ecd_calibration(o.calib, size);
   const host::Trajectory trajectory = host::read_tum(o.trajectory);
@@ -194,12 +191,12 @@ void register_render(CLI::App& app) {
   command->add_option("--trajectory", o->trajectory, "Camera-to-world poses (TUM)")->required();
   command->add_option("--calib", o->calib, "ECD calib.txt (fx fy cx cy k1 k2 p1 p2 k3)")->required();
   command->add_option("--out", o->out, "Output folder")->required();
-  command->add_option("--width", o->width, "Image width (default: the first frame of an images.txt beside --calib)")
-      ->check(positive_number());
-  command->add_option("--height", o->height, "Image height")->check(positive_number());
+  add_size_options(*command, o->width, o->height, "Image", "the first frame of an images.txt beside --calib");
   auto* times = command->add_option("--times", o->times, "Render at the timestamps of this images.txt");
   command->add_flag("--at-poses", o->at_poses, "Render at the trajectory's own pose times (the default)")->excludes(times);
-  command->add_option("--background", o->background, "Background intensity in [0, 1]")->capture_default_str();
+  command->add_option("--background", o->background, "Background intensity in [0, 1]")
+      ->capture_default_str()
+      ->check(number_in(0, 1));
   command->add_flag("--depth", o->depth, "Also write expected-depth EXR files");
   command->add_flag("--force", o->force, "Replace a non-empty output folder");
   command->add_flag("--quiet", o->quiet, "No progress line");

@@ -14,6 +14,7 @@
 #include "host/pipeline/reconstruction.hpp"
 #include "host/pipeline/run_outputs.hpp"
 #include "tools/commands.hpp"
+#include "tools/event_input.hpp"
 #include "tools/interrupt.hpp"
 
 #include <fmt/format.h>
@@ -148,8 +149,7 @@ Dataset read_dataset(const RunOptions& o) {
   std::optional<host::TimeWindow> window;
   if (o.t0 || o.t1) {
     window = host::TimeWindow{o.t0.value_or(-INFINITY), o.t1.value_or(INFINITY)};
-    if (!(window->t1 > window->t0))
-      throw host::InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", window->t1, window->t0));
+    check_time_window(window->t0, window->t1);
   }
   d.events = host::read_events(o.data, format, sensor, window);
   if (d.events.size() < 2)
@@ -334,8 +334,7 @@ void register_run(CLI::App& app) {
   command->add_option("--frames", o->frames, "Ground-truth frames list (default: images.txt beside)");
   command->add_option("--t0", o->t0, "Reconstruct only the events from this time on, seconds (default: the first)");
   command->add_option("--t1", o->t1, "... and before this time, seconds (default: past the last)");
-  command->add_option("--width", o->width, "Sensor width (default: from the frames)")->check(positive_number());
-  command->add_option("--height", o->height, "Sensor height")->check(positive_number());
+  add_size_options(*command, o->width, o->height, "Sensor", "the first frame of an images.txt beside the events");
   command->add_flag("--force", o->force, "Write into an existing, non-empty output folder");
   command->add_flag("--quiet", o->quiet, "No progress line");
   add_device_options(*command, o->device);

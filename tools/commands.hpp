@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <string>
 
 namespace e2egs::tools {
@@ -20,9 +21,16 @@ void add_device_options(CLI::App& command, DeviceOptions& options);
 CLI::Validator unsigned_64bit();
 // A finite number above 0, said in one short line (CLI::PositiveNumber prints DBL_MAX in full).
 CLI::Validator positive_number();
+// A finite number at or above 0.
+CLI::Validator non_negative_number();
 // A finite number in [lo, hi], or with one end open; NaN and infinities are refused.
 enum class Ends { Closed, OpenAbove, OpenBelow };  // [lo, hi], [lo, hi), (lo, hi]
 CLI::Validator number_in(double lo, double hi, Ends ends = Ends::Closed);
+
+// --width and --height of `what` ("Sensor", "Image"): positive, and neither without the other;
+// `fallback` says where the size comes from when both are left out.
+void add_size_options(CLI::App& command, uint32_t& width, uint32_t& height, const std::string& what,
+                      const std::string& fallback);
 
 void register_devices(CLI::App& app);
 void register_accumulate(CLI::App& app);

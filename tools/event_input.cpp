@@ -20,16 +20,12 @@ void add_event_window_options(CLI::App& command, EventWindowOptions& o, const st
   command.add_option("--format", o.format, "ecd, tum-vie or replica (default: detected from the path)");
   command.add_option("--t0", o.t0, "Window start, seconds (inclusive)")->required();
   command.add_option("--t1", o.t1, "Window end, seconds (exclusive)")->required();
-  command
-      .add_option("--width", o.width, "Sensor width (default: from the first frame of an images.txt beside the events)")
-      ->check(positive_number());
-  command.add_option("--height", o.height, "Sensor height")->check(positive_number());
+  add_size_options(command, o.width, o.height, "Sensor", "the first frame of an images.txt beside the events");
 }
 
 EventInput read_event_window(const EventWindowOptions& o) {
   using host::InputError;
-  if (!(o.t1 > o.t0)) throw InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", o.t1, o.t0));
-  if ((o.width == 0) != (o.height == 0)) throw InputError("--width and --height go together");
+  check_time_window(o.t0, o.t1);
   EventInput in;
   in.format = o.format.empty() ? host::detect_event_format(o.data) : host::parse_event_format(o.format);
   in.file = host::event_file(o.data, in.format);
@@ -46,6 +42,10 @@ EventInput read_event_window(const EventWindowOptions& o) {
   if (in.events.empty())
     throw InputError(fmt::format("no events in [{}, {}) s in {}", o.t0, o.t1, in.file.string()));
   return in;
+}
+
+void check_time_window(double t0, double t1) {
+  if (!(t1 > t0)) throw host::InputError(fmt::format("--t1 ({}) must be greater than --t0 ({})", t1, t0));
 }
 
 }  // namespace e2egs::tools

@@ -30,8 +30,10 @@ struct EventInput {
   host::EventStream events;  // of [t0, t1) only
 };
 
-// Throws host::InputError for t1 <= t0, one of width/height alone, an unknown sensor size or a
-// window without events.
+// Throws host::InputError for t1 <= t0, an unknown sensor size or a window without events.
 EventInput read_event_window(const EventWindowOptions& options);
+
+// Throws host::InputError, naming --t0 and --t1, unless t1 > t0 (NaN included).
+void check_time_window(double t0, double t1);
 
 }  // namespace e2egs::tools

@@ -77,6 +77,24 @@ CLI::Validator positive_number() {
       "a positive number", "POSITIVE");
 }
 
+void add_size_options(CLI::App& command, uint32_t& width, uint32_t& height, const std::string& what,
+                      const std::string& fallback) {
+  CLI::Option* w = command.add_option("--width", width, fmt::format("{} width (default: {})", what, fallback))
+                       ->check(positive_number());
+  CLI::Option* h = command.add_option("--height", height, what + " height")->check(positive_number());
+  w->needs(h);
+  h->needs(w);
+}
+
+CLI::Validator non_negative_number() {
+  return validator(
+      [](const std::string& text) {
+        const std::optional<double> value = parse_whole<double>(text);
+        return value && std::isfinite(*value) && *value >= 0.0;
+      },
+      "a number >= 0", "NONNEGATIVE");
+}
+
 }  // namespace e2egs::tools
 
 int main(int argc, char** argv) {

@@ -183,7 +183,8 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
       {"eval --est " + (dir / "bad.txt").string() + " --gt " + f.gt.string() + json, "bad.txt:3:"},
       {"eval --est " + (dir / "two.txt").string() + " --gt " + f.gt.string() + json, "at least 3"},
       {"eval --align affine --est " + f.est.string() + " --gt " + f.gt.string() + json, "'affine'"},
-      {"eval --max-dt -1 --est " + f.est.string() + " --gt " + f.gt.string() + json, "--max-dt"},
+      {"eval --max-dt -1 --est " + f.est.string() + " --gt " + f.gt.string() + json, "--max-dt: '-1' is not a number >= 0"},
+      {"eval --max-dt inf --est " + f.est.string() + " --gt " + f.gt.string() + json, "--max-dt: 'inf' is not"},
       {"eval --renders " + (dir / "run/bad_list.txt").string() + frames + json, "bad_list.txt:2:"},
       {"eval --renders " + (dir / "run/late.txt").string() + frames + json, "no render lies within"},
       {"eval --renders " + (dir / "run/missing.txt").string() + frames + json, "nothing.png"},
@@ -193,7 +194,7 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
       {"eval --depth-frames " + (dir / "seq/images.txt").string() + json, "--depth-frames needs --depths"},
       {"eval --depth-scale 0 --depths " + (dir / "run/images.txt").string() + " --depth-frames " +
            (dir / "seq/images.txt").string() + json,
-       "--depth-scale must be positive"},
+       "--depth-scale: '0' is not a positive number"},
       {"eval --depths " + (dir / "run/big.txt").string() + " --depth-frames " + (dir / "seq/images.txt").string() +
            json,
        "is 80x60 but ground truth"},
