@@ -77,15 +77,6 @@ CLI::Validator positive_number() {
       "a positive number", "POSITIVE");
 }
 
-void add_size_options(CLI::App& command, uint32_t& width, uint32_t& height, const std::string& what,
-                      const std::string& fallback) {
-  CLI::Option* w = command.add_option("--width", width, fmt::format("{} width (default: {})", what, fallback))
-                       ->check(positive_number());
-  CLI::Option* h = command.add_option("--height", height, what + " height")->check(positive_number());
-  w->needs(h);
-  h->needs(w);
-}
-
 CLI::Validator non_negative_number() {
   return validator(
       [](const std::string& text) {
@@ -93,6 +84,15 @@ CLI::Validator non_negative_number() {
         return value && std::isfinite(*value) && *value >= 0.0;
       },
       "a number >= 0", "NONNEGATIVE");
+}
+
+void add_size_options(CLI::App& command, uint32_t& width, uint32_t& height, const std::string& what,
+                      const std::string& fallback) {
+  CLI::Option* w = command.add_option("--width", width, fmt::format("{} width (default: {})", what, fallback))
+                       ->check(positive_number());
+  CLI::Option* h = command.add_option("--height", height, what + " height")->check(positive_number());
+  w->needs(h);
+  h->needs(w);
 }
 
 }  // namespace e2egs::tools
