@@ -38,6 +38,8 @@ void Adam::record(engine::CommandBatch& batch, const GaussianModel& model, const
   if (!(settings.beta1 >= 0.0f && settings.beta1 < 1.0f) || !(settings.beta2 >= 0.0f && settings.beta2 < 1.0f))
     throw engine::EngineError(
         fmt::format("Adam: betas must lie in [0, 1), got {} and {}", settings.beta1, settings.beta2));
+  if (!(settings.opacity_decay >= 0.0f) || !std::isfinite(settings.opacity_decay))
+    throw engine::EngineError(fmt::format("Adam: opacity decay must be finite and >= 0, got {}", settings.opacity_decay));
   if (model.count() == 0) return;
   shared::AdamPush p{};
   p.lr_means = settings.lr_means;
@@ -52,6 +54,7 @@ void Adam::record(engine::CommandBatch& batch, const GaussianModel& model, const
   p.inv_bias_correction1 = static_cast<float>(1.0 / (1.0 - std::pow(double{settings.beta1}, double(step))));
   p.inv_bias_correction2 = static_cast<float>(1.0 / (1.0 - std::pow(double{settings.beta2}, double(step))));
   p.count = model.count();
+  p.opacity_decay = settings.opacity_decay;
   batch.dispatch(adam_,
                  {BufferRange(model.params()), BufferRange(model.gradients()), BufferRange(model.first_moments()),
                   BufferRange(model.second_moments())},

@@ -22,6 +22,9 @@ struct AdamSettings {
   float beta1 = 0.9f;
   float beta2 = 0.999f;
   float epsilon = 1e-15f;  // 3DGS's; torch's default 1e-8 would damp components whose gradients are below ~1e-8
+  // Adds decay x sum_i opacity_i to the loss (through the opacity gradient): Gaussians the loss
+  // does not need fade and are pruned, the rest are held by the loss. 0: off (3DGS).
+  float opacity_decay = 0.0f;
 
   // The defaults with lr_means scaled by the scene extent (3DGS: spatial_lr_scale).
   static AdamSettings for_scene(float scene_scale);

@@ -217,6 +217,9 @@ struct LearningRates {
   // Adam epsilon of the knots where lr.pose applies (initialisation, bundle adjustment); tracking
   // keeps Adam's 1e-8.
   double pose_epsilon = 1e-8;
+  // An L1 pull of the Gaussians' opacities towards 0 wherever Adam steps them (the gradient of
+  // opacity_decay x sum of the opacities); 0: off.
+  double opacity_decay = 0.0;
   bool operator==(const LearningRates&) const = default;
 };
 

@@ -260,6 +260,10 @@ void visit_config(C& c, V& v) {
          "Adam epsilon of the knots in the initialisation and bundle adjustment (tracking keeps 1e-8): near the "
          "gradients' size (~1 on the tiny room) a component whose gradient is smaller steps in proportion to it, "
          "where Adam's steps are about lr.pose whatever the pull");
+  v.real("opacity_decay", c.lr.opacity_decay, {0, 1e6},
+         "L1 pull of the opacities towards 0 wherever the Gaussians are stepped (the gradient of this times the sum "
+         "of the opacities, added to each opacity logit's): Gaussians the event loss does not hold fade and are "
+         "pruned; 0: off");
 
   v.section("densify", "densification and pruning (3DGS rules)");
   v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "

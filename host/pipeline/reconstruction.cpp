@@ -541,6 +541,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
   settings.adam.lr_rotation = float(config.lr.rotation);
   settings.adam.lr_opacity = float(config.lr.opacity);
   settings.adam.lr_f_dc = float(config.lr.f_dc);
+  settings.adam.opacity_decay = float(config.lr.opacity_decay);
 
   DensifySettings densify;
   densify.scene_extent = float(scene_scale);

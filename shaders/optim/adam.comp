@@ -4,7 +4,8 @@
 //   p -= lr_group (m / (1 - beta1^t)) / (sqrt(v / (1 - beta2^t)) + eps)
 // as torch.optim.Adam (3DGS). A Gaussian with a non-finite gradient component is skipped whole,
 // moments included: one bad pixel in a backward pass must not poison its moments for ~1/(1-beta2)
-// steps.
+// steps. With opacity_decay > 0 the opacity gradient also carries an L1 pull of the opacities
+// towards 0, d/dlogit (decay sigmoid(logit)).
 #extension GL_GOOGLE_include_directive : require
 
 #include "optim/optim_shared.h"
@@ -29,6 +30,10 @@ void main() {
     finite = finite && all_finite(g[j]);
   }
   if (!finite) return;
+  if (pc.opacity_decay != 0.0) {
+    const float opacity = 1.0 / (1.0 + exp(-params[base + 2].z));
+    g[2].z += pc.opacity_decay * opacity * (1.0 - opacity);
+  }
 
   const vec4 lr[OPTIM_VEC4_PER_GAUSSIAN] = vec4[](
       vec4(pc.lr_means, pc.lr_means, pc.lr_means, pc.lr_log_scales),

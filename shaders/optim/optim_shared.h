@@ -80,7 +80,9 @@ struct AdamPush {
   float inv_bias_correction1;  // 1 / (1 - beta1^step), from the host in double
   float inv_bias_correction2;  // 1 / (1 - beta2^step)
   uint count;
-  uint reserved;
+  // The gradient of opacity_decay x sum_i sigmoid(opacity logit_i), added to each Gaussian's
+  // opacity gradient before the step (an L1 pull of the opacities towards 0; 0: off).
+  float opacity_decay;
 };
 
 // Per Gaussian, since the last reset.
@@ -141,6 +143,7 @@ OPTIM_FUNCTION float optim_uniform(uint bits) { return float((bits >> 8u) + 1u) 
 SHARED_END
 SHARED_CHECK_SIZE(AdamPush, 48);
 SHARED_CHECK_OFFSET(AdamPush, count, 40);
+SHARED_CHECK_OFFSET(AdamPush, opacity_decay, 44);
 SHARED_CHECK_SIZE(GaussianStats, 12);
 SHARED_CHECK_SIZE(DensityStatsPush, 16);
 SHARED_CHECK_SIZE(OpacityResetPush, 8);

@@ -25,7 +25,9 @@ double group_rate(const host::AdamSettings& a, int k) {
 // 1e-5 x the group's learning rate (each step moves a parameter by about lr, and a component
 // whose gradients change sign has a first moment that cancels). First moments: 1e-5 relative,
 // floor 1e-5 x the component's largest |gradient| so far (the same cancellation). Second moments
-// are sums of squares: 1e-5 relative.
+// are sums of squares: 1e-5 relative, floor 1e-5 x (1 - beta2) x that largest |gradient|^2 (the
+// opacity decay's pull is added to the gradient in float, and where it cancels the loss's
+// gradient the square of a small sum carries the sum's rounding).
 struct Worst {
   double params = 0, first = 0, second = 0;
 };
@@ -39,22 +41,24 @@ void compare(const reference::AdamState& expected, const std::vector<shared::Gau
       const double ep = expected.params[i][k], em = expected.first[i][k], ev = expected.second[i][k];
       worst.params = std::max(worst.params, std::fabs(p - ep) / (std::fabs(ep) + group_rate(a, k)));
       worst.first = std::max(worst.first, std::fabs(m - em) / (std::fabs(em) + max_abs_gradient[i][k] + 1e-30));
-      worst.second = std::max(worst.second, std::fabs(v - ev) / (std::fabs(ev) + 1e-30));
+      const double square_floor = (1.0 - a.beta2) * max_abs_gradient[i][k] * max_abs_gradient[i][k];
+      worst.second = std::max(worst.second, std::fabs(v - ev) / (std::fabs(ev) + square_floor + 1e-30));
     }
 }
 
-TEST_F(AdamTest, MatchesTheDoublePrecisionReferenceOverSeveralSteps) {
-  std::mt19937 rng(11);
+// Eight steps of `settings` on the GPU and in the oracle, compared after each.
+void expect_matches_reference(engine::Context& context, engine::PipelineCache& pipelines,
+                              const host::AdamSettings& settings, uint32_t rng_seed) {
+  std::mt19937 rng(rng_seed);
   const uint32_t n = 1500, capacity = 1600;
   const auto params = random_gaussians(rng, n);
-  host::GaussianModel model(context(), capacity);
+  host::GaussianModel model(context, capacity);
   // The tail past count holds 1.0 in parameters and gradients: a kernel that ran past count
   // would move it.
-  fill_garbage(context(), model.params(), std::bit_cast<uint32_t>(1.0f));
+  fill_garbage(context, model.params(), std::bit_cast<uint32_t>(1.0f));
   model.upload(params);
-  fill_garbage(context(), model.gradients(), std::bit_cast<uint32_t>(1.0f));
-  host::Adam adam(pipelines());
-  const host::AdamSettings settings = host::AdamSettings::for_scene(2.5f);
+  fill_garbage(context, model.gradients(), std::bit_cast<uint32_t>(1.0f));
+  host::Adam adam(pipelines);
 
   reference::AdamState expected = reference::adam_initial_state(params);
   std::vector<reference::Params12> max_abs_gradient(n, reference::Params12{});
@@ -62,10 +66,11 @@ TEST_F(AdamTest, MatchesTheDoublePrecisionReferenceOverSeveralSteps) {
   for (uint32_t step = 1; step <= 8; ++step) {
     const auto gradients = random_gradients(rng, n);
     for (uint32_t i = 0; i < n; ++i)
-      for (int k = 0; k < 12; ++k)
-        max_abs_gradient[i][k] = std::max(max_abs_gradient[i][k], double(std::fabs(floats(gradients[i])[k])));
+      for (int k = 0; k < 12; ++k)  // the decay's pull is at most decay / 4
+        max_abs_gradient[i][k] = std::max(max_abs_gradient[i][k], std::fabs(floats(gradients[i])[k]) +
+                                                                      (k == 10 ? 0.25 * settings.opacity_decay : 0.0));
     model.upload_gradients(gradients);
-    engine::CommandBatch batch(context());
+    engine::CommandBatch batch(context);
     adam.record(batch, model, settings, step);
     batch.submit_and_wait();
     reference::adam_step(expected, gradients, settings, step);
@@ -75,13 +80,64 @@ TEST_F(AdamTest, MatchesTheDoublePrecisionReferenceOverSeveralSteps) {
   EXPECT_LE(worst.params, 1e-5);
   EXPECT_LE(worst.first, 1e-5);
   EXPECT_LE(worst.second, 1e-5);
-  RecordProperty("worst_relative_error_params", fmt::format("{:.3g}", worst.params));
-  RecordProperty("worst_relative_error_first_moments", fmt::format("{:.3g}", worst.first));
-  RecordProperty("worst_relative_error_second_moments", fmt::format("{:.3g}", worst.second));
+  ::testing::Test::RecordProperty("worst_relative_error_params", fmt::format("{:.3g}", worst.params));
+  ::testing::Test::RecordProperty("worst_relative_error_first_moments", fmt::format("{:.3g}", worst.first));
+  ::testing::Test::RecordProperty("worst_relative_error_second_moments", fmt::format("{:.3g}", worst.second));
 
-  const auto all = engine::download<shared::GaussianParams>(context(), model.params(), capacity);
+  const auto all = engine::download<shared::GaussianParams>(context, model.params(), capacity);
   for (uint32_t i = n; i < capacity; ++i)
     for (int k = 0; k < 12; ++k) ASSERT_EQ(floats(all[i])[k], 1.0f) << "Gaussian " << i << " past the count changed";
+}
+
+TEST_F(AdamTest, MatchesTheDoublePrecisionReferenceOverSeveralSteps) {
+  expect_matches_reference(context(), pipelines(), host::AdamSettings::for_scene(2.5f), 11);
+}
+
+TEST_F(AdamTest, OpacityDecayMatchesTheReference) {
+  host::AdamSettings settings = host::AdamSettings::for_scene(2.5f);
+  settings.opacity_decay = 0.3f;
+  expect_matches_reference(context(), pipelines(), settings, 14);
+}
+
+// Independent of the oracle: with no gradient from any loss the decay alone lowers every opacity
+// logit by Adam's normalised step, the learning rate (exactly at the first step, where m / sqrt(v)
+// is the gradient's sign; within a few percent after, as the pull changes with the opacity), and
+// changes nothing else.
+TEST_F(AdamTest, OpacityDecayAloneLowersEveryOpacityByTheLearningRate) {
+  std::mt19937 rng(15);
+  const uint32_t n = 300;
+  host::GaussianModel model(context(), n);
+  model.upload(random_gaussians(rng, n));  // gradients and moments are zero
+  host::Adam adam(pipelines());
+  host::AdamSettings settings;
+  settings.opacity_decay = 1e-3f;
+  for (uint32_t step = 1; step <= 3; ++step) {
+    const auto before = model.download();
+    engine::CommandBatch batch(context());
+    adam.record(batch, model, settings, step);
+    batch.submit_and_wait();
+    const auto after = model.download();
+    const double tolerance = step == 1 ? 1e-5 : 0.05 * settings.lr_opacity;
+    for (uint32_t i = 0; i < n; ++i)
+      for (int k = 0; k < 12; ++k) {
+        const float was = floats(before[i])[k], now = floats(after[i])[k];
+        if (k == 10)
+          EXPECT_NEAR(was - now, settings.lr_opacity, tolerance) << "Gaussian " << i << ", step " << step;
+        else
+          EXPECT_EQ(now, was) << "Gaussian " << i << ", component " << k << ", step " << step;
+      }
+  }
+}
+
+TEST_F(AdamTest, RefusesANegativeOrNonFiniteOpacityDecay) {
+  host::GaussianModel model(context(), 4);
+  host::Adam adam(pipelines());
+  for (float decay : {-1.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    host::AdamSettings settings;
+    settings.opacity_decay = decay;
+    engine::CommandBatch batch(context());
+    EXPECT_THROW(adam.record(batch, model, settings, 1), engine::EngineError) << decay;
+  }
 }
 
 TEST_F(AdamTest, GaussiansWithNonFiniteGradientsAreSkippedWhole) {

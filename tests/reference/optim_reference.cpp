@@ -52,11 +52,16 @@ void adam_step(AdamState& state, const std::vector<shared::GaussianParams>& grad
     bool finite = true;
     for (double x : g) finite = finite && std::isfinite(x);
     if (!finite) continue;
+    Params12 pulled = g;
+    if (a.opacity_decay != 0.0f) {
+      const double opacity = 1.0 / (1.0 + std::exp(-state.params[i][10]));
+      pulled[10] += double(a.opacity_decay) * opacity * (1.0 - opacity);
+    }
     for (int k = 0; k < 12; ++k) {
       double& m = state.first[i][k];
       double& v = state.second[i][k];
-      m = b1 * m + (1.0 - b1) * g[k];
-      v = b2 * v + (1.0 - b2) * g[k] * g[k];
+      m = b1 * m + (1.0 - b1) * pulled[k];
+      v = b2 * v + (1.0 - b2) * pulled[k] * pulled[k];
       state.params[i][k] -= rates[parameter_group(k)] * (m / bc1) / (std::sqrt(v / bc2) + eps);
     }
   }
