@@ -39,7 +39,8 @@ void Adam::record(engine::CommandBatch& batch, const GaussianModel& model, const
     throw engine::EngineError(
         fmt::format("Adam: betas must lie in [0, 1), got {} and {}", settings.beta1, settings.beta2));
   if (!(settings.opacity_decay >= 0.0f) || !std::isfinite(settings.opacity_decay))
-    throw engine::EngineError(fmt::format("Adam: opacity decay must be finite and >= 0, got {}", settings.opacity_decay));
+    throw engine::EngineError(
+        fmt::format("Adam: opacity decay must be finite and >= 0, got {}", settings.opacity_decay));
   if (model.count() == 0) return;
   shared::AdamPush p{};
   p.lr_means = settings.lr_means;
