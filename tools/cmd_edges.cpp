@@ -102,8 +102,7 @@ void run_edges(EdgesOptions o) {
   engine::PipelineCache cache(context);
   const host::DeviceEvents device_events(context, events);
   const WindowMaps maps = accumulate_windows(context, cache, events, device_events, o.window.t0, o.window.t1,
-                                             params.windows,
-                                             {o.contrast, o.contrast});
+                                             params.windows, {o.contrast, o.contrast});
   host::EdgeMapResult result;
   if (o.cpu) {
     result = host::compute_edge_map(*sensor, maps.maps, params);

@@ -48,6 +48,18 @@ CLI::Validator validator(std::function<bool(const std::string&)> accepts, std::s
       std::move(name));
 }
 
+// A finite number above 0 (or at or above it with `zero_too`), for the bounds number_in cannot
+// state: it has no infinite end.
+CLI::Validator finite_from_zero(bool zero_too, std::string what, std::string name) {
+  return validator(
+      [zero_too](const std::string& text) {
+        const std::optional<double> value = parse_whole<double>(text);
+        return value && std::isfinite(*value) && (zero_too ? *value >= 0.0 : *value > 0.0);
+      },
+      std::move(what), std::move(name));
+}
+
+
 }  // namespace
 
 CLI::Validator unsigned_64bit() {
@@ -68,23 +80,9 @@ CLI::Validator number_in(double lo, double hi, Ends ends) {
       "NUMBER");
 }
 
-CLI::Validator positive_number() {
-  return validator(
-      [](const std::string& text) {
-        const std::optional<double> value = parse_whole<double>(text);
-        return value && std::isfinite(*value) && *value > 0.0;
-      },
-      "a positive number", "POSITIVE");
-}
+CLI::Validator positive_number() { return finite_from_zero(false, "a positive number", "POSITIVE"); }
 
-CLI::Validator non_negative_number() {
-  return validator(
-      [](const std::string& text) {
-        const std::optional<double> value = parse_whole<double>(text);
-        return value && std::isfinite(*value) && *value >= 0.0;
-      },
-      "a number >= 0", "NONNEGATIVE");
-}
+CLI::Validator non_negative_number() { return finite_from_zero(true, "a number >= 0", "NONNEGATIVE"); }
 
 void add_size_options(CLI::App& command, uint32_t& width, uint32_t& height, const std::string& what,
                       const std::string& fallback) {
