@@ -8,19 +8,48 @@
 
 namespace e2egs::host::pipeline {
 
-std::vector<double> chunk_boundaries(double t_begin, double t_end, double duration,
-                                     std::span<const double> reference_times) {
+namespace {
+
+void check_chunking(double t_begin, double t_end, double duration, std::span<const double> reference_times) {
   if (!(t_end > t_begin)) throw std::invalid_argument(fmt::format("empty time span [{}, {}]", t_begin, t_end));
   if (!(duration >= 0)) throw std::invalid_argument(fmt::format("chunk duration {} must be >= 0", duration));
+  if (duration == 0 && reference_times.empty())
+    throw std::invalid_argument("chunk.duration = 0 needs ground-truth timestamps to place the chunks");
+}
+
+}  // namespace
+
+size_t chunk_count(double t_begin, double t_end, double duration, std::span<const double> reference_times) {
+  check_chunking(t_begin, t_end, duration, reference_times);
+  if (duration > 0) {
+    // chunk_boundaries starts a chunk at t_begin + k duration while that is before t_end - duration / 2; the
+    // condition falls with k, so the estimate from the quotient needs at most a step or two either way.
+    const auto starts = [&](double k) { return t_begin + duration * k < t_end - 0.5 * duration; };
+    const double estimate = std::ceil((t_end - 0.5 * duration - t_begin) / duration);
+    constexpr double kLargest = 1e15;  // far past any run, and exact in a double
+    if (!(estimate < kLargest)) return static_cast<size_t>(kLargest);
+    double k = std::max(0.0, estimate);
+    while (k > 0 && !starts(k - 1)) k -= 1;
+    while (starts(k)) k += 1;
+    return std::max<size_t>(1, static_cast<size_t>(k));
+  }
+  size_t inside = 0;
+  double last = t_begin;
+  for (double t : reference_times)
+    if (t > last && t < t_end) ++inside, last = t;
+  return inside + 1;
+}
+
+std::vector<double> chunk_boundaries(double t_begin, double t_end, double duration,
+                                     std::span<const double> reference_times) {
   std::vector<double> b;
+  b.reserve(chunk_count(t_begin, t_end, duration, reference_times) + 1);
   if (duration > 0) {
     for (double t = t_begin; t < t_end - 0.5 * duration; t = t_begin + duration * double(b.size())) b.push_back(t);
     if (b.empty()) b.push_back(t_begin);
     b.push_back(t_end);
     return b;
   }
-  if (reference_times.empty())
-    throw std::invalid_argument("chunk.duration = 0 needs ground-truth timestamps to place the chunks");
   b.push_back(t_begin);
   for (double t : reference_times)
     if (t > b.back() && t < t_end) b.push_back(t);

@@ -27,6 +27,11 @@ namespace e2egs::host::pipeline {
 std::vector<double> chunk_boundaries(double t_begin, double t_end, double duration,
                                      std::span<const double> reference_times = {});
 
+// How many chunks chunk_boundaries returns (its size - 1) for the same arguments, without building
+// them, so that a duration far below the span can be refused before billions of boundaries are
+// allocated; the same exceptions.
+size_t chunk_count(double t_begin, double t_end, double duration, std::span<const double> reference_times = {});
+
 struct WindowSampling {
   bool by_count = true;
   double dt_min = 0.005, dt_max = 0.02;

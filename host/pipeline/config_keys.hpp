@@ -44,8 +44,8 @@ void visit_config(C& c, V& v) {
   constexpr int64_t kIters = 10'000'000, kCount = 100'000'000;
   v.section("chunk", "how the event stream is cut into tracking steps");
   v.real("duration", c.chunk.duration, {0, 3600},
-         "seconds of events per chunk; 0: chunks end at the ground-truth pose timestamps (IncEventGS), which "
-         "needs ground truth");
+         "seconds of events per chunk, at most as many chunks as events; 0: chunks end at the ground-truth pose "
+         "timestamps (IncEventGS), which needs ground truth");
 
   v.section("events", "the event maps");
   v.real("contrast_threshold", c.events.contrast_threshold, {0, 10, true},

@@ -4,6 +4,7 @@
 #include "host/edges/edge_init.hpp"
 #include "host/gpu/gaussian_densifier.hpp"
 #include "host/io/image_io.hpp"
+#include "host/io/input_error.hpp"
 #include "host/pipeline/chunking.hpp"
 #include "host/pipeline/event_data.hpp"
 #include "host/pipeline/event_depth.hpp"
@@ -49,6 +50,29 @@ uint32_t capacity_for(const Config& c) {
   return std::max({c.densify.max_gaussians, c.mapping.max_gaussians, c.init.gaussians + c.mapping.new_gaussians});
 }
 
+// The chunks cover every event, the last one included.
+double chunks_end(const EventStream& events) { return std::nextafter(events.t.back(), INFINITY); }
+
+std::vector<double> reference_times(const std::optional<Trajectory>& groundtruth) {
+  return groundtruth ? groundtruth->times() : std::vector<double>{};
+}
+
+// Every chunk takes a knot and a tracking stage, and one without events is skipped with a warning: with
+// more chunks than events most of them hold none, and a mistyped chunk.duration (1e-9) would allocate
+// and warn its way through hundreds of millions of them.
+void check_chunks_hold_events(const Config& c, const EventStream& events, std::span<const double> reference) {
+  const double t_begin = events.t.front(), t_end = chunks_end(events), span = t_end - t_begin;
+  const size_t chunks = chunk_count(t_begin, t_end, c.chunk.duration, reference);
+  if (chunks <= events.size()) return;
+  const std::string source =
+      c.chunk.duration > 0
+          ? fmt::format("'chunk.duration' ({} s)", c.chunk.duration)
+          : fmt::format("'chunk.duration' = 0 (chunks at the ground truth's {} timestamps)", reference.size());
+  throw InputError(fmt::format("{} splits the {:.6g} s of events into {} chunks, more than the {} events: most "
+                               "chunks would hold none (one event a chunk on average needs chunk.duration >= {:.3g} s)",
+                               source, span, chunks, events.size(), span / double(events.size())));
+}
+
 }  // namespace
 
 struct Reconstruction::State {
@@ -58,9 +82,8 @@ struct Reconstruction::State {
         config(config_),
         events(events_),
         camera(camera_),
-        boundaries(chunk_boundaries(events_.t.front(), std::nextafter(events_.t.back(), INFINITY),
-                                    config_.chunk.duration,
-                                    groundtruth_ ? groundtruth_->times() : std::vector<double>{})),
+        boundaries(chunk_boundaries(events_.t.front(), chunks_end(events_), config_.chunk.duration,
+                                    reference_times(groundtruth_))),
         groundtruth(groundtruth_),
         trainer(context_, cache, camera_, capacity_for(config_), GradientAccumulation::EntrySlots,
                 config_.window.per_iteration),
@@ -681,6 +704,7 @@ Reconstruction::Reconstruction(const engine::Context& context, engine::PipelineC
   if (events.sensor.width != camera.width || events.sensor.height != camera.height)
     throw std::invalid_argument(fmt::format("sensor {}x{} and camera {}x{} differ", events.sensor.width,
                                             events.sensor.height, camera.width, camera.height));
+  check_chunks_hold_events(config, events, reference_times(groundtruth));
   try {
     state_ = std::make_unique<State>(context, cache, config, events, camera, groundtruth);
   } catch (const engine::VulkanError&) {

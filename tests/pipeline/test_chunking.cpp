@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 namespace e2egs::testing {
 namespace {
 
@@ -23,6 +26,32 @@ TEST(Chunking, ReferenceTimesPlaceTheBoundaries) {
   const std::vector<double> gt{-1.0, 0.05, 0.1, 0.1, 0.2, 3.0};
   const auto b = chunk_boundaries(0.0, 0.25, 0.0, gt);
   EXPECT_EQ(b, (std::vector<double>{0.0, 0.05, 0.1, 0.2, 0.25}));
+}
+
+TEST(Chunking, CountIsTheNumberOfChunksTheBoundariesMake) {
+  using host::pipeline::chunk_count;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> begin(-5.0, 5.0), length(1e-3, 3.0), log_duration(-6.0, 0.5);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double t0 = begin(rng), t1 = t0 + length(rng), duration = std::pow(10.0, log_duration(rng));
+    if ((t1 - t0) / duration > 2e5) continue;  // the boundaries themselves are built below
+    EXPECT_EQ(chunk_count(t0, t1, duration), chunk_boundaries(t0, t1, duration).size() - 1)
+        << t0 << " " << t1 << " " << duration;
+  }
+  // Spans that are whole multiples of the duration, where rounding decides the last chunk.
+  for (int n = 1; n <= 200; ++n)
+    for (double duration : {0.05, 0.1, 1.0 / 3.0, 0.001}) {
+      const double t1 = 0.5 + n * duration;
+      EXPECT_EQ(chunk_count(0.5, t1, duration), chunk_boundaries(0.5, t1, duration).size() - 1) << n << " " << duration;
+    }
+  const std::vector<double> gt{-1.0, 0.05, 0.1, 0.1, 0.2, 3.0};
+  EXPECT_EQ(chunk_count(0.0, 0.25, 0.0, gt), chunk_boundaries(0.0, 0.25, 0.0, gt).size() - 1);
+  // A duration far below the span is counted, not built.
+  EXPECT_EQ(chunk_count(0.0, 0.45, 1e-9), 450000000u);  // starts at k / 1e9 s for k < 449999999.5
+  EXPECT_GE(chunk_count(0.0, 1e6, 1e-300), size_t(1e15));
+  EXPECT_THROW(chunk_count(1.0, 1.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(chunk_count(0.0, 1.0, -0.1), std::invalid_argument);
+  EXPECT_THROW(chunk_count(0.0, 1.0, 0.0), std::invalid_argument);
 }
 
 host::EventStream stream(size_t n, double duration) {

@@ -78,6 +78,9 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
        "--t1 (0.1) must be greater than --t0 (0.3)"},
       {"--data " + data.string() + " --out " + (dir / "o12").string() + " --t0 5", "fewer than two events in [5, inf) s"},
       {"--data " + data.string() + " --out " + (dir / "o13").string() + " --width 160", "--width requires --height"},
+      // Hundreds of millions of empty chunks would each be warned about and tracked.
+      {"--data " + data.string() + " --out " + (dir / "o14").string() + " --set chunk.duration=1e-9",
+       "'chunk.duration' (1e-09 s) splits the"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli("run " + c.args);
@@ -85,7 +88,7 @@ TEST(CliRun, RejectsBadInputWithOneLine) {
     EXPECT_TRUE(has(r.output, c.expect)) << c.args << ": " << r.output;
     EXPECT_LE(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
   }
-  for (const char* out : {"o10", "o11", "o12", "o13"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
+  for (const char* out : {"o10", "o11", "o12", "o13", "o14"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
   // An event file without events is named, not its folder.
   dir.write("no_events/events.txt", "");
   fs::create_symlink(data / "calib.txt", dir / "no_events/calib.txt");
