@@ -34,6 +34,7 @@ struct BenchSplatOptions {
   std::string accumulation = "entry-slots";
   std::string subgroup_sums = "butterfly";
   uint32_t pixels_per_invocation = 0;
+  uint32_t tile_size = 0;
   DeviceOptions device;
 };
 
@@ -82,7 +83,8 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   const auto scene = bench_scene(w.gaussians, bc, 1);
 
   const host::SplatBackwardKernel kernel{parse_subgroup_sums(o.subgroup_sums), o.pixels_per_invocation};
-  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1, kernel);
+  host::SplatTrainer trainer(context, cache, camera, w.gaussians, parse_accumulation(context, o.accumulation), 1, kernel,
+                             o.tile_size);
   trainer.model().upload(scene);
 
   // The target event map: this scene seen from the window's end poses, slightly perturbed so that
@@ -116,14 +118,15 @@ void bench_workload(engine::Context& context, engine::PipelineCache& cache, cons
   settings.pose_learning_rate = 0.0;  // timing only: keep the workload fixed
   const host::TrainingWindow window{engine::BufferRange(events_buffer), engine::BufferRange(edges_buffer), 0.0, 1.0};
 
-  fmt::print("\n{}x{}, {} Gaussians ({} accumulation, {} subgroup sums, {} pixels per backward invocation):\n",
-             w.width, w.height, w.gaussians, o.accumulation, o.subgroup_sums,
-             host::backward_pixels_per_invocation(context, kernel));
+  fmt::print("\n{}x{}, {} Gaussians ({} px tiles, {} accumulation, {} subgroup sums, {} pixels per backward "
+             "invocation):\n",
+             w.width, w.height, w.gaussians, trainer.tile_size(), o.accumulation, o.subgroup_sums,
+             host::backward_pixels_per_invocation(context, kernel, trainer.tile_size()));
   fmt::print("| {:<34} | {:>10} |\n", "", "ms");
   fmt::print("|{:-<36}|{:->12}|\n", "", "");
 
   // Forward: one render, both phases (two submits).
-  host::SplatRenderer renderer(context, cache, camera, w.gaussians);
+  host::SplatRenderer renderer(context, cache, camera, w.gaussians, o.tile_size);
   PassTimes forward_passes;
   std::vector<double> forward_wall;
   for (int r = -1; r < o.repeats; ++r) {
@@ -182,9 +185,15 @@ void register_bench_splat(CLI::App& bench) {
       ->capture_default_str();
   command
       ->add_option("--pixels-per-invocation", o->pixels_per_invocation,
-                   "Pixels per invocation of the backward rasteriser: 1, 2, 4, 8 or 16; 0 = by device")
+                   "Pixels per invocation of the backward rasteriser: 1, 2, 4, 8 or 16 (at most the tile's edge); "
+                   "0 = by device")
       ->capture_default_str()
       ->check(CLI::IsMember({0u, 1u, 2u, 4u, 8u, 16u}));
+  command
+      ->add_option("--tile-size", o->tile_size,
+                   "Edge of the rasterisers' screen tiles in pixels: 8 or 16; 0 = by device (8 on CPU devices)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0u, 8u, 16u}));
   add_device_options(*command, o->device);
   command->callback([o] { bench_splat(*o); });
 }

@@ -21,25 +21,25 @@ const char* rasterize_backward_shader(GradientAccumulation accumulation) {
   return "";
 }
 
-uint32_t subgroups_of(const engine::Context& context, uint32_t pixels_per_invocation) {
-  return std::max(1u, SPLAT_TILE_PIXELS / pixels_per_invocation / context.info().subgroup_size);
+uint32_t subgroups_of(const engine::Context& context, uint32_t tile_size, uint32_t pixels_per_invocation) {
+  return std::max(1u, tile_size * tile_size / pixels_per_invocation / context.info().subgroup_size);
 }
 
-// Shared memory of rasterize_backward: two vec4 and one uint per staged entry, the per-subgroup
-// partial sums, one uint.
-uint32_t rasterize_backward_shared_bytes(uint32_t subgroups) {
-  return SPLAT_TILE_PIXELS * (2 * 16 + 4) + subgroups * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS * 4 + 4;
+// Shared memory of rasterize_backward: two vec4 and one uint per staged entry (a tile's pixels
+// of them), the per-subgroup partial sums, one uint.
+uint32_t rasterize_backward_shared_bytes(uint32_t tile_size, uint32_t subgroups) {
+  return tile_size * tile_size * (2 * 16 + 4) + subgroups * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS * 4 + 4;
 }
 
-GradientAccumulation checked(const engine::Context& context, GradientAccumulation accumulation,
+GradientAccumulation checked(const engine::Context& context, uint32_t tile_size, GradientAccumulation accumulation,
                              const SplatBackwardKernel& kernel) {
   if (accumulation == GradientAccumulation::FloatAtomics && !context.float_atomics())
     throw engine::EngineError(fmt::format("splat backward: float atomic accumulation needs shaderBufferFloat32AtomicAdd, "
                                           "which {} does not offer (use the compare-and-swap or entry-slot modes)",
                                           context.info().name));
-  const uint32_t pixels = backward_pixels_per_invocation(context, kernel);
-  const uint32_t subgroups = subgroups_of(context, pixels);
-  const uint32_t bytes = rasterize_backward_shared_bytes(subgroups);
+  const uint32_t pixels = backward_pixels_per_invocation(context, kernel, tile_size);
+  const uint32_t subgroups = subgroups_of(context, tile_size, pixels);
+  const uint32_t bytes = rasterize_backward_shared_bytes(tile_size, subgroups);
   if (bytes > context.info().max_shared_memory_bytes)
     throw engine::EngineError(fmt::format("splat backward: needs {} bytes of workgroup shared memory ({} subgroups of {}), "
                                           "{} offers {}",
@@ -48,12 +48,14 @@ GradientAccumulation checked(const engine::Context& context, GradientAccumulatio
   return accumulation;
 }
 
-std::array<engine::SpecConstant, 4> rasterize_constants(const engine::Context& context, const SplatBackwardKernel& kernel) {
-  const uint32_t pixels = backward_pixels_per_invocation(context, kernel);
-  return {engine::SpecConstant{0, subgroups_of(context, pixels)},
+std::array<engine::SpecConstant, 5> rasterize_constants(const engine::Context& context, uint32_t tile_size,
+                                                        const SplatBackwardKernel& kernel) {
+  const uint32_t pixels = backward_pixels_per_invocation(context, kernel, tile_size);
+  return {engine::SpecConstant{0, subgroups_of(context, tile_size, pixels)},
           engine::SpecConstant{1, kernel.sums == SubgroupSums::Butterfly ? uint32_t{SPLAT_SUBGROUP_SUMS_BUTTERFLY}
                                                                           : uint32_t{SPLAT_SUBGROUP_SUMS_PER_COMPONENT}},
-          engine::SpecConstant{2, pixels}, engine::SpecConstant{3, SPLAT_TILE / pixels}};
+          engine::SpecConstant{2, pixels}, engine::SpecConstant{3, tile_size / pixels},
+          engine::SpecConstant{SPLAT_TILE_CONSTANT_ID, tile_size}};
 }
 
 std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation accumulation) {
@@ -64,11 +66,13 @@ std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation 
 
 }  // namespace
 
-uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel) {
+uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel,
+                                        uint32_t tile_size) {
   const uint32_t p = kernel.pixels_per_invocation;
-  if (p == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u;
-  if (p > SPLAT_TILE || (p & (p - 1)) != 0)
-    throw engine::EngineError(fmt::format("splat backward: {} pixels per invocation (1, 2, 4, 8 or 16)", p));
+  if (p == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? tile_size : 1u;
+  if (p > tile_size || (p & (p - 1)) != 0)
+    throw engine::EngineError(fmt::format("splat backward: {} pixels per invocation (a power of two up to the tile's {})",
+                                          p, tile_size));
   return p;
 }
 
@@ -86,12 +90,13 @@ const char* to_string(GradientAccumulation accumulation) {
 }
 
 SplatBackward::SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
-                             GradientAccumulation accumulation, const SplatBackwardKernel& kernel)
+                             uint32_t tile_size, GradientAccumulation accumulation, const SplatBackwardKernel& kernel)
     : context_(context),
       max_gaussians_(max_gaussians),
-      accumulation_(checked(context, accumulation, kernel)),
+      tile_size_(splat_tile_size(context, tile_size)),
+      accumulation_(checked(context, tile_size_, accumulation, kernel)),
       rasterize_backward_(cache.get({rasterize_backward_shader(accumulation), 7, sizeof(shared::SplatBackwardPush)},
-                                    rasterize_constants(context, kernel))),
+                                    rasterize_constants(context, tile_size_, kernel))),
       project_backward_(cache.get({"splat/project_backward", 7, sizeof(shared::SplatBackwardPush)},
                                   accumulation_constants(accumulation))),
       pose_reduce_(cache.get({"splat/pose_reduce", 2, sizeof(shared::PoseReducePush)})),
@@ -118,6 +123,9 @@ void SplatBackward::record(engine::CommandBatch& batch, const SplatFrame& frame,
   if (accumulation_ == GradientAccumulation::EntrySlots && frame.intersection_count() > gradient_slots_)
     throw engine::EngineError("splat backward: reserve() the frame before recording its backward");
   if (targets.pose_gradients == nullptr) throw engine::EngineError("splat backward: no pose gradient buffer");
+  if (frame.tiles().size != tile_size_)
+    throw engine::EngineError(fmt::format("splat backward: built for tiles of {} px, the frame's are {} px", tile_size_,
+                                          frame.tiles().size));
   const BufferRange pose_range(*targets.pose_gradients, VkDeviceSize{targets.pose_offset} * 4, 6 * 4);
   if (count == 0) {
     batch.fill(pose_range, 0);
@@ -131,12 +139,11 @@ void SplatBackward::record(engine::CommandBatch& batch, const SplatFrame& frame,
   engine::PassScope pass(batch, "splat backward");
   batch.fill(BufferRange(gradients_2d_), 0);
   batch.barrier();
-  const PinholeCamera tiles{0, 0, 0, 0, push.camera.width, push.camera.height};
   batch.dispatch(rasterize_backward_,
                  {BufferRange(frame.projected_), BufferRange(frame.ranges_), BufferRange(frame.entry_ids_),
                   BufferRange(frame.entry_gaussians_), BufferRange(frame.image_), pixel_gradients,
                   BufferRange(gradients_2d_)},
-                 push, engine::Groups{tiles.tiles_x(), tiles.tiles_y(), 1});
+                 push, engine::Groups{frame.tiles().x, frame.tiles().y, 1});
   batch.barrier();
   batch.dispatch(project_backward_,
                  {BufferRange(gaussians), BufferRange(frame.projected_), BufferRange(frame.entry_begin_),

@@ -34,14 +34,17 @@ enum class SubgroupSums { Butterfly, PerComponent };
 // How the rasteriser's VJP is laid out on the device; the defaults suit it.
 struct SplatBackwardKernel {
   SubgroupSums sums = SubgroupSums::Butterfly;
-  // Pixels each invocation owns (1, 2, 4, 8 or 16: a column of 16 / that many rows of the tile);
-  // their shares of an entry's gradient add up in registers before any cross-lane sum. 0: by
-  // device: 16 on CPU devices (lavapipe runs a workgroup's invocations as 8-wide vectors on one
-  // core, so fewer, longer invocations save the cross-lane sums, the partials and the work at each
-  // barrier: a 2.5-2.7x faster backward than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
+  // Pixels each invocation owns (a power of two up to the tile's edge: a column of TILE / that
+  // many rows of the tile); their shares of an entry's gradient add up in registers before any
+  // cross-lane sum. 0: by device: the tile's edge on CPU devices (lavapipe runs a workgroup's
+  // invocations as 8-wide vectors on one core, so fewer, longer invocations save the cross-lane
+  // sums, the partials and the work at each barrier: with 16 px tiles a 2.5-2.7x faster backward
+  // than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
   uint32_t pixels_per_invocation = 0;
 };
-uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel);
+// For tiles of tile_size pixels (a splat_tile_size result).
+uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel,
+                                        uint32_t tile_size);
 
 // FloatAtomics where the device has them, CompareAndSwap otherwise.
 GradientAccumulation atomic_accumulation(const engine::Context& context);
@@ -56,11 +59,13 @@ struct SplatBackwardTargets {
 
 class SplatBackward {
  public:
+  // For frames of a renderer with these tiles (tile_size: see splat_tile_size; 0: by device).
   SplatBackward(const engine::Context& context, engine::PipelineCache& cache, uint32_t max_gaussians,
-                GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
+                uint32_t tile_size = 0, GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
                 const SplatBackwardKernel& kernel = {});
 
   GradientAccumulation accumulation() const noexcept { return accumulation_; }
+  uint32_t tile_size() const noexcept { return tile_size_; }
 
   // Grows the scratch for `frame`'s intersections. Call it between submits, never while a
   // recorded batch still uses the scratch.
@@ -76,6 +81,7 @@ class SplatBackward {
  private:
   const engine::Context& context_;
   uint32_t max_gaussians_;
+  uint32_t tile_size_;
   GradientAccumulation accumulation_;
   const engine::ComputePipeline& rasterize_backward_;
   const engine::ComputePipeline& project_backward_;

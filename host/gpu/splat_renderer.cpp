@@ -14,11 +14,24 @@ using engine::BufferRange;
 
 namespace {
 uint32_t bits_for(uint32_t values) { return std::max(1u, static_cast<uint32_t>(std::bit_width(values - 1u))); }
+
+std::array<engine::SpecConstant, 1> tile_constant(const TileGrid& tiles) {
+  return {engine::SpecConstant{SPLAT_TILE_CONSTANT_ID, tiles.size}};
+}
 }  // namespace
 
-SplatFrame::SplatFrame(const engine::Context& context, const PinholeCamera& camera, uint32_t max_gaussians)
+uint32_t splat_tile_size(const engine::Context& context, uint32_t requested) {
+  if (requested == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 16u;
+  if (requested < SPLAT_TILE_MIN || requested > SPLAT_TILE_MAX || !std::has_single_bit(requested))
+    throw engine::EngineError(fmt::format("splat renderer: tiles of {} px (8 or 16)", requested));
+  return requested;
+}
+
+SplatFrame::SplatFrame(const engine::Context& context, const PinholeCamera& camera, uint32_t max_gaussians,
+                       const TileGrid& tiles)
     : context_(&context),
       capacity_(max_gaussians),
+      tiles_(tiles),
       plane_stride_(camera.plane_stride()),
       projected_(engine::device_buffer<shared::ProjectedGaussian>(context, max_gaussians, "splat projected")),
       depth_keys_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat depth keys")),
@@ -26,11 +39,13 @@ SplatFrame::SplatFrame(const engine::Context& context, const PinholeCamera& came
       counts_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat tile counts")),
       offsets_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat tile offsets")),
       entry_begin_(engine::device_buffer<uint32_t>(context, max_gaussians, "splat entry begin")),
-      ranges_(engine::device_buffer<shared::TileRange>(context, size_t{camera.tiles_x()} * camera.tiles_y(),
-                                                       "splat tile ranges")),
+      ranges_(engine::device_buffer<shared::TileRange>(context, tiles.count(), "splat tile ranges")),
       image_(engine::device_buffer<float>(context, SPLAT_IMAGE_PLANES * camera.plane_stride(), "splat image")),
       total_(context, 2 * sizeof(uint32_t), engine::MemoryUsage::Readback, "splat intersection total") {
   if (camera.width == 0 || camera.height == 0) throw engine::EngineError("splat renderer: empty image");
+  if (tiles.size == 0 || tiles.x != (camera.width + tiles.size - 1) / tiles.size ||
+      tiles.y != (camera.height + tiles.size - 1) / tiles.size)
+    throw engine::EngineError("splat frame: the tile grid does not cover the image");
   reserve_intersections(std::max<uint32_t>(1u << 16, max_gaussians * 4));
 }
 
@@ -54,20 +69,21 @@ BufferRange SplatFrame::alpha_plane() const {
 }
 
 SplatRenderer::SplatRenderer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
-                             uint32_t max_gaussians)
+                             uint32_t max_gaussians, uint32_t tile_size)
     : context_(context),
       camera_(camera),
       max_gaussians_(max_gaussians),
+      tiles_(splat_tile_size(context, tile_size), camera.width, camera.height),
       scan_(cache),
       sort_(cache),
-      project_(cache.get({"splat/project", 4, sizeof(shared::SplatCameraPush)})),
+      project_(cache.get({"splat/project", 4, sizeof(shared::SplatCameraPush)}, tile_constant(tiles_))),
       gather_(cache.get({"splat/gather_tile_counts", 3, sizeof(shared::SplatCameraPush)})),
-      emit_(cache.get({"splat/emit_intersections", 7, sizeof(shared::SplatCameraPush)})),
+      emit_(cache.get({"splat/emit_intersections", 7, sizeof(shared::SplatCameraPush)}, tile_constant(tiles_))),
       ranges_(cache.get({"splat/tile_ranges", 2, sizeof(shared::SplatCameraPush)})),
-      rasterize_(cache.get({"splat/rasterize", 5, sizeof(shared::SplatCameraPush)})),
+      rasterize_(cache.get({"splat/rasterize", 5, sizeof(shared::SplatCameraPush)}, tile_constant(tiles_))),
       scan_scratch_(context, max_gaussians),
       depth_sort_scratch_(context, max_gaussians),
-      frame_(context, camera, max_gaussians) {}
+      frame_(context, camera, max_gaussians, tiles_) {}
 
 shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint32_t count, float background) const {
   shared::SplatCameraPush p{};
@@ -75,8 +91,9 @@ shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint3
   write_pinhole(p, camera_.fx, camera_.fy, camera_.cx, camera_.cy);
   p.width = camera_.width;
   p.height = camera_.height;
-  p.tiles_x = camera_.tiles_x();
-  p.tiles_y = camera_.tiles_y();
+  p.tiles_x = tiles_.x;
+  p.tiles_y = tiles_.y;
+  p.tile_size = tiles_.size;
   p.gaussian_count = count;
   p.background = background;
   p.image_plane_stride = static_cast<uint32_t>(camera_.plane_stride());
@@ -88,6 +105,10 @@ void SplatRenderer::record_project(engine::CommandBatch& batch, SplatFrame& fram
   if (count > max_gaussians_ || count > frame.capacity_)
     throw engine::EngineError(fmt::format("splat renderer: {} Gaussians, capacity {} (frame {})", count, max_gaussians_,
                                           frame.capacity_));
+  if (frame.tiles_.size != tiles_.size || frame.tiles_.count() != tiles_.count())
+    throw engine::EngineError(fmt::format("splat renderer: a frame of {}x{} tiles of {} px, the renderer's are {}x{} of {}",
+                                          frame.tiles_.x, frame.tiles_.y, frame.tiles_.size, tiles_.x, tiles_.y,
+                                          tiles_.size));
   frame.gaussian_count_ = count;
   frame.T_cw_ = T_cw;
   frame.push_ = push(T_cw, count, background);
@@ -151,7 +172,7 @@ void SplatRenderer::record_rasterize(engine::CommandBatch& batch, SplatFrame& fr
                    p, per_gaussian);
     batch.barrier();
     sort_.record(batch, frame.tile_keys_, frame.entry_ids_, frame.intersections_,
-                 bits_for(camera_.tiles_x() * camera_.tiles_y()), tile_sort_scratch_);
+                 bits_for(tiles_.count()), tile_sort_scratch_);
     batch.barrier();
     shared::SplatCameraPush ranges_push = p;
     ranges_push.gaussian_count = frame.intersections_;
@@ -164,7 +185,7 @@ void SplatRenderer::record_rasterize(engine::CommandBatch& batch, SplatFrame& fr
     batch.dispatch(rasterize_,
                    {BufferRange(frame.projected_), BufferRange(frame.ranges_), BufferRange(frame.entry_ids_),
                     BufferRange(frame.entry_gaussians_), BufferRange(frame.image_)},
-                   p, engine::Groups{camera_.tiles_x(), camera_.tiles_y(), 1});
+                   p, engine::Groups{tiles_.x, tiles_.y, 1});
     batch.barrier();
   }
 }

@@ -22,13 +22,29 @@ struct PinholeCamera {
   float fx = 1, fy = 1, cx = 0, cy = 0;
   uint32_t width = 0, height = 0;
 
-  uint32_t tiles_x() const noexcept { return (width + SPLAT_TILE - 1) / SPLAT_TILE; }
-  uint32_t tiles_y() const noexcept { return (height + SPLAT_TILE - 1) / SPLAT_TILE; }
   size_t pixels() const noexcept { return size_t{width} * height; }
   // Floats between the planes of a render's image (see SPLAT_PLANE_ALIGNMENT).
   size_t plane_stride() const noexcept {
     return (pixels() + SPLAT_PLANE_ALIGNMENT - 1) / SPLAT_PLANE_ALIGNMENT * SPLAT_PLANE_ALIGNMENT;
   }
+};
+
+// The edge of the square screen tiles the rasterisers bin and walk (SPLAT_TILE_MIN to
+// SPLAT_TILE_MAX pixels, a power of two). 0: by device: 8 on CPU devices, where every invocation
+// evaluates every entry of its tile in 8-wide vectors, so that the quarter-size tiles, with 2.4x
+// the entries, evaluate fewer pairs that miss (1.3x a training iteration on lavapipe at 160x120
+// and 346x260); 16 elsewhere, gsplat's tile, where the sort's entries and the threads a tile has
+// weigh more (not measured: no GPU was lent). Throws EngineError for any other value.
+uint32_t splat_tile_size(const engine::Context& context, uint32_t requested);
+
+// Screen tiles of `size` pixels covering a width x height image.
+struct TileGrid {
+  uint32_t size = SPLAT_TILE_DEFAULT, x = 0, y = 0;
+
+  TileGrid() = default;
+  TileGrid(uint32_t tile_size, uint32_t width, uint32_t height) noexcept
+      : size(tile_size), x((width + tile_size - 1) / tile_size), y((height + tile_size - 1) / tile_size) {}
+  uint32_t count() const noexcept { return x * y; }
 };
 
 // Host copies of one render.
@@ -42,10 +58,12 @@ struct SplatImages {
 // 0 where nothing was hit (alpha 0).
 std::vector<float> expected_depth(const SplatImages& images);
 
-// One render's device state: per-Gaussian projection, tile lists and the image planes.
+// One render's device state: per-Gaussian projection, tile lists and the image planes. Made by
+// SplatRenderer::make_frame, for its tiles.
 class SplatFrame {
  public:
-  SplatFrame(const engine::Context& context, const PinholeCamera& camera, uint32_t max_gaussians);
+  SplatFrame(const engine::Context& context, const PinholeCamera& camera, uint32_t max_gaussians,
+             const TileGrid& tiles);
 
   const engine::Buffer& projected() const noexcept { return projected_; }
   const engine::Buffer& image() const noexcept { return image_; }
@@ -58,6 +76,7 @@ class SplatFrame {
   uint32_t intersection_count() const noexcept { return intersections_; }
   const shared::SplatCameraPush& push() const noexcept { return push_; }
   const Eigen::Isometry3d& pose() const noexcept { return T_cw_; }
+  const TileGrid& tiles() const noexcept { return tiles_; }
 
  private:
   friend class SplatRenderer;
@@ -66,6 +85,7 @@ class SplatFrame {
 
   const engine::Context* context_;
   uint32_t capacity_;
+  TileGrid tiles_;
   size_t plane_stride_;
   engine::Buffer projected_, depth_keys_, depth_order_, counts_, offsets_, entry_begin_, ranges_, image_, total_;
   uint32_t intersection_capacity_ = 0;
@@ -77,11 +97,15 @@ class SplatFrame {
 
 class SplatRenderer {
  public:
+  // tile_size: see splat_tile_size (0: by device).
   SplatRenderer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
-                uint32_t max_gaussians);
+                uint32_t max_gaussians, uint32_t tile_size = 0);
 
   const PinholeCamera& camera() const noexcept { return camera_; }
   uint32_t max_gaussians() const noexcept { return max_gaussians_; }
+  const TileGrid& tiles() const noexcept { return tiles_; }
+  // A frame for this renderer's camera, capacity and tiles (besides its own, frame()).
+  SplatFrame make_frame() const { return SplatFrame(context_, camera_, max_gaussians_, tiles_); }
 
   // Phase 1 of a render of `count` GaussianParams seen from world-to-camera pose T_cw.
   void record_project(engine::CommandBatch& batch, SplatFrame& frame, const engine::Buffer& gaussians, uint32_t count,
@@ -117,6 +141,7 @@ class SplatRenderer {
   const engine::Context& context_;
   PinholeCamera camera_;
   uint32_t max_gaussians_;
+  TileGrid tiles_;
   engine::Scan scan_;
   engine::RadixSort sort_;
   const engine::ComputePipeline& project_;

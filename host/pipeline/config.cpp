@@ -283,6 +283,9 @@ void check_consistency(const Config& c, const toml::table& root, const Locator& 
   require(c.mapping.max_gaussians == 0 || c.mapping.max_gaussians >= c.densify.max_gaussians,
           "densify.max_gaussians", c.densify.max_gaussians, "mapping.max_gaussians", c.mapping.max_gaussians,
           "0 or >=", "<=");
+  if (c.render.tile_size != 0 && c.render.tile_size != 8 && c.render.tile_size != 16)
+    locator.fail(node_of("render.tile_size"), "render.tile_size",
+                 fmt::format("({}) must be 0 (by device), 8 or 16", c.render.tile_size));
   // A factor of 1 or below would call an ordinary iteration's noise an explosion.
   if (c.run.divergence_factor != 0 && !(c.run.divergence_factor > 1))
     locator.fail(node_of("run.divergence_factor"), "run.divergence_factor",

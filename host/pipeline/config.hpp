@@ -237,6 +237,7 @@ struct DensifyConfig {
 
 struct RenderConfig {
   double background = 0.0;
+  uint32_t tile_size = 0;  // the rasterisers' screen tiles (host/gpu/splat_renderer.hpp); 0: by device
   bool operator==(const RenderConfig&) const = default;
 };
 

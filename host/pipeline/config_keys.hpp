@@ -281,6 +281,9 @@ void visit_config(C& c, V& v) {
 
   v.section("render", "rendering");
   v.real("background", c.render.background, kUnit, "background intensity in [0, 1]");
+  v.integer("tile_size", c.render.tile_size, {0, 16},
+            "edge of the rasterisers' screen tiles in pixels, 8 or 16 (images alike, gradients to rounding); "
+            "0: by device, 8 on CPU devices, 16 elsewhere");
 
   v.section("run", "the run itself");
   v.integer("seed", c.run.seed, {}, "seed of every random draw (windows, initialisation)");

@@ -86,7 +86,7 @@ struct Reconstruction::State {
                                     reference_times(groundtruth_))),
         groundtruth(groundtruth_),
         trainer(context_, cache, camera_, capacity_for(config_), GradientAccumulation::EntrySlots,
-                config_.window.per_iteration),
+                config_.window.per_iteration, {}, config_.render.tile_size),
         windows(context_, cache, events_, config_.window.per_iteration,
                 {float(config_.events.contrast_threshold), float(config_.events.contrast_threshold)}),
         edges(context_, cache, events_, edge_map_params(config_),

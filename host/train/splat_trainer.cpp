@@ -20,10 +20,10 @@ VkDeviceSize pose_offset_bytes(uint32_t max_windows) { return VkDeviceSize{max_w
 
 SplatTrainer::SplatTrainer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
                            uint32_t capacity, GradientAccumulation accumulation, uint32_t max_windows,
-                           const SplatBackwardKernel& kernel)
+                           const SplatBackwardKernel& kernel, uint32_t tile_size)
     : context_(context),
-      renderer_(context, cache, camera, capacity),
-      backward_(context, cache, capacity, accumulation, kernel),
+      renderer_(context, cache, camera, capacity, tile_size),
+      backward_(context, cache, capacity, renderer_.tiles().size, accumulation, kernel),
       loss_(context, cache, camera.width, camera.height),
       model_(context, capacity),
       adam_(cache),
@@ -31,7 +31,7 @@ SplatTrainer::SplatTrainer(const engine::Context& context, engine::PipelineCache
       opacity_reset_(cache),
       densifier_(cache, capacity),
       max_windows_(max_windows),
-      frames_{SplatFrame(context, camera, capacity), SplatFrame(context, camera, capacity)},
+      frames_{renderer_.make_frame(), renderer_.make_frame()},
       pixel_gradients_{engine::device_buffer<float>(context, camera.plane_stride(), "trainer pixel gradients 0"),
                        engine::device_buffer<float>(context, camera.plane_stride(), "trainer pixel gradients 1")},
       mean2d_gradients_(engine::device_buffer<float>(context, 2 * size_t{capacity}, "trainer mean2d gradients")),

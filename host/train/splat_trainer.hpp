@@ -72,11 +72,12 @@ class SplatTrainer {
  public:
   SplatTrainer(const engine::Context& context, engine::PipelineCache& cache, const PinholeCamera& camera,
                uint32_t capacity, GradientAccumulation accumulation = GradientAccumulation::EntrySlots,
-               uint32_t max_windows = 8, const SplatBackwardKernel& kernel = {});
+               uint32_t max_windows = 8, const SplatBackwardKernel& kernel = {}, uint32_t tile_size = 0);
 
   GaussianModel& model() noexcept { return model_; }
   const GaussianModel& model() const noexcept { return model_; }
   const PinholeCamera& camera() const noexcept { return renderer_.camera(); }
+  uint32_t tile_size() const noexcept { return renderer_.tiles().size; }
   uint32_t gaussian_steps() const noexcept { return gaussian_steps_; }
 
   // One step (see the top of this file). With update_gaussians false the Gaussians and their Adam

@@ -29,8 +29,8 @@ void main() {
   // The same rectangle and ellipse test as project.comp's count, on the values it stored.
   const vec2 mean = vec2(g.mean_x, g.mean_y);
   const float r = float(g.radius);
-  const ivec2 tile_min = clamp(ivec2(floor((mean - r) / SPLAT_TILE)), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
-  const ivec2 tile_max = clamp(ivec2(floor((mean + r) / SPLAT_TILE)) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
+  const ivec2 tile_min = clamp(ivec2(floor((mean - r) / float(TILE))), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
+  const ivec2 tile_max = clamp(ivec2(floor((mean + r) / float(TILE))) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   uint slot = offsets[j];
   const uint end = slot + g.tiles_touched;  // never past the count the scan reserved
   for (int ty = tile_min.y; ty < tile_max.y; ++ty)

@@ -3,6 +3,7 @@
 // Pieces of the projection that its forward and its VJP must compute identically.
 
 #include "splat/splat_shared.h"
+#include "splat/tile.glsl"
 
 mat3 rotation_from_quaternion(vec4 q) {  // q = (w, x, y, z), normalised
   const float w = q.x, x = q.y, y = q.z, z = q.w;
@@ -34,8 +35,8 @@ vec2 tangent_limits(SplatCameraPush cam) {
 // `precise` forbids the compiler to contract or reorder differently in the two, so both agree.
 bool ellipse_reaches_tile(vec2 mean, vec3 conic, float opacity, int tx, int ty) {
   precise const float q_max = 2.0 * log(255.0 * opacity) * (1.0 + 1e-3) + 1e-3;
-  precise const vec2 lo = vec2(tx, ty) * float(SPLAT_TILE) - mean;
-  precise const vec2 hi = lo + float(SPLAT_TILE - 1);
+  precise const vec2 lo = vec2(tx, ty) * float(TILE) - mean;
+  precise const vec2 hi = lo + float(TILE - 1u);
   if (lo.x <= 0.0 && hi.x >= 0.0 && lo.y <= 0.0 && hi.y >= 0.0) return true;
   const float a = conic.x, b = conic.y, c = conic.z;
   precise float q = 1e30;

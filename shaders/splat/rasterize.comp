@@ -1,11 +1,13 @@
 #version 460
-// Front-to-back compositing of each 16x16 tile: the tile's Gaussians are staged in shared memory
-// 256 at a time; the workgroup stops when every pixel's transmittance would fall below 1e-4.
+// Front-to-back compositing of each TILE x TILE tile: the tile's Gaussians are staged in shared
+// memory TILE_PIXELS at a time; the workgroup stops when every pixel's transmittance would fall
+// below 1e-4.
 #extension GL_GOOGLE_include_directive : require
 
 #include "splat/splat_shared.h"
+#include "splat/tile.glsl"
 
-layout(local_size_x = SPLAT_TILE, local_size_y = SPLAT_TILE) in;
+layout(local_size_x_id = SPLAT_TILE_CONSTANT_ID, local_size_y_id = SPLAT_TILE_CONSTANT_ID) in;
 layout(std430, binding = SPLAT_RASTER_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RASTER_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
 layout(std430, binding = SPLAT_RASTER_BINDING_ENTRY_IDS) readonly buffer EntryIds { uint entry_ids[]; };
@@ -13,8 +15,8 @@ layout(std430, binding = SPLAT_RASTER_BINDING_ENTRY_GAUSSIANS) readonly buffer E
 layout(std430, binding = SPLAT_RASTER_BINDING_IMAGE) writeonly buffer Image { float image[]; };
 layout(push_constant) uniform Push { SplatCameraPush pc; };
 
-shared vec4 s_mean_opacity_depth[SPLAT_TILE_PIXELS];  // mean x, mean y, opacity, depth
-shared vec4 s_conic_intensity[SPLAT_TILE_PIXELS];     // a, b, c, intensity
+shared vec4 s_mean_opacity_depth[TILE_PIXELS];  // mean x, mean y, opacity, depth
+shared vec4 s_conic_intensity[TILE_PIXELS];     // a, b, c, intensity
 shared uint s_done_count;
 
 void main() {
@@ -27,7 +29,7 @@ void main() {
   float transmittance = 1.0, intensity = 0.0, depth = 0.0;
   uint last = range.begin;
   bool done = !inside;
-  for (uint base = range.begin; base < range.end; base += SPLAT_TILE_PIXELS) {
+  for (uint base = range.begin; base < range.end; base += TILE_PIXELS) {
     if (gl_LocalInvocationIndex == 0) s_done_count = 0;
     barrier();
     if (done) atomicAdd(s_done_count, 1u);
@@ -38,8 +40,8 @@ void main() {
       s_conic_intensity[gl_LocalInvocationIndex] = vec4(g.conic_a, g.conic_b, g.conic_c, g.intensity);
     }
     barrier();
-    if (s_done_count == SPLAT_TILE_PIXELS) break;  // uniform: every invocation read the same count
-    const uint batch = min(SPLAT_TILE_PIXELS, range.end - base);
+    if (s_done_count == TILE_PIXELS) break;  // uniform: every invocation read the same count
+    const uint batch = min(TILE_PIXELS, range.end - base);
     for (uint n = 0; n < batch && !done; ++n) {
       const vec4 mod = s_mean_opacity_depth[n];
       const vec4 ci = s_conic_intensity[n];

@@ -17,17 +17,18 @@
 #endif
 
 #include "splat/splat_backward_shared.h"
+#include "splat/tile.glsl"
 
 // Subgroups per workgroup (invocations / subgroup size), sizing the partial sums in shared memory.
 layout(constant_id = 0) const uint MAX_SUBGROUPS = 32;
 // SPLAT_SUBGROUP_SUMS_*: the butterfly where the subgroup has at least 8 lanes, unless forced off.
 layout(constant_id = 1) const uint SUBGROUP_SUMS = SPLAT_SUBGROUP_SUMS_BUTTERFLY;
-// Pixels per invocation, and the workgroup's rows (SPLAT_TILE / PIXELS; the host sets both):
+// Pixels per invocation, and the workgroup's rows (TILE / PIXELS; the host sets both):
 // invocation (x, y) owns the tile's pixels (x, y + q ROWS), q < PIXELS.
 layout(constant_id = 2) const uint PIXELS = 1;
-layout(constant_id = 3) const uint ROWS = SPLAT_TILE;
-layout(local_size_x = SPLAT_TILE, local_size_y_id = 3) in;
-const uint INVOCATIONS = SPLAT_TILE * ROWS;
+layout(constant_id = 3) const uint ROWS = SPLAT_TILE_DEFAULT;
+layout(local_size_x_id = SPLAT_TILE_CONSTANT_ID, local_size_y_id = 3) in;
+const uint INVOCATIONS = TILE * ROWS;
 
 layout(std430, binding = SPLAT_RBWD_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RBWD_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
@@ -42,9 +43,9 @@ layout(std430, binding = SPLAT_RBWD_BINDING_GRADIENTS) buffer Gradients { float 
 #endif
 layout(push_constant) uniform Push { SplatBackwardPush pc; };
 
-shared vec4 s_mean_opacity_depth[SPLAT_TILE_PIXELS];
-shared vec4 s_conic_intensity[SPLAT_TILE_PIXELS];
-shared uint s_target[SPLAT_TILE_PIXELS];  // entry slot or Gaussian id, by variant
+shared vec4 s_mean_opacity_depth[TILE_PIXELS];
+shared vec4 s_conic_intensity[TILE_PIXELS];
+shared uint s_target[TILE_PIXELS];  // entry slot or Gaussian id, by variant
 shared float s_partial[MAX_SUBGROUPS * SPLAT_BACKWARD_CHUNK * SPLAT_GRAD2D_FLOATS];
 shared uint s_tile_last;
 
@@ -143,7 +144,7 @@ void accumulate(inout PixelState s, uint n, uint k, inout float grad[SPLAT_GRAD2
 }
 
 void main() {
-  const uvec2 first_pixel = gl_WorkGroupID.xy * SPLAT_TILE + gl_LocalInvocationID.xy;
+  const uvec2 first_pixel = gl_WorkGroupID.xy * TILE + gl_LocalInvocationID.xy;
   const uint tile = gl_WorkGroupID.y * pc.camera.tiles_x + gl_WorkGroupID.x;
   const TileRange range = ranges[tile];
   PixelState px[PIXELS];
@@ -156,7 +157,7 @@ void main() {
   const uint tile_last = s_tile_last;
 
   for (uint end = tile_last; end > range.begin;) {
-    const uint batch = min(uint(SPLAT_TILE_PIXELS), end - range.begin);
+    const uint batch = min(TILE_PIXELS, end - range.begin);
     barrier();  // the previous batch's reads are done
     for (uint slot = gl_LocalInvocationIndex; slot < batch; slot += INVOCATIONS) {
       const uint k = end - 1u - slot;  // slot 0 holds the backmost entry

@@ -35,10 +35,10 @@
 // The rasteriser's VJP reduces this many consecutive entries between two workgroup barriers.
 #define SPLAT_BACKWARD_CHUNK 8
 // Specialisation constants of rasterize_backward: 0 subgroups per workgroup, 1 the subgroup sums
-// below, 2 pixels per invocation (1, 2, 4, 8 or 16: their shares of an entry's gradient add up in
+// below, 2 pixels per invocation (a power of two up to TILE: their shares of an entry's gradient add up in
 // registers before the subgroup sums, so a tile needs that many times fewer cross-lane sums and
-// partials, at that many times fewer invocations), 3 the workgroup's rows (16 / pixels; a
-// workgroup size must be a constant of its own).
+// partials, at that many times fewer invocations), 3 the workgroup's rows (TILE / pixels; a
+// workgroup size must be a constant of its own), SPLAT_TILE_CONSTANT_ID the tile (splat/tile.glsl).
 
 // How rasterize_backward sums an entry's 8 gradient components over a subgroup (spec constant 1):
 // one butterfly that leaves component c in lane c (needs >= 8 lanes), or one reduction per component.

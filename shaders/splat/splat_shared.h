@@ -9,7 +9,7 @@
 // Gaussians by depth -> gather tile counts in depth order -> scan -> emit one entry per touched
 // tile, in depth order (entry e: tile key, Gaussian id, and e itself as the sort payload) ->
 // stable radix sort by tile id (only ceil(log2 tiles) bits) -> tile ranges -> rasterise each
-// 16x16 tile from shared-memory batches.
+// tile (TILE x TILE pixels, one workgroup) from shared-memory batches.
 //
 // Backward (splat_backward_shared.h): the rasteriser's VJP walks each tile back to front and
 // reduces every entry's gradient over the tile's pixels; the projection's VJP turns the
@@ -20,8 +20,13 @@
 
 #include "common/shared.h"
 
-#define SPLAT_TILE 16
-#define SPLAT_TILE_PIXELS (SPLAT_TILE * SPLAT_TILE)
+// The tile's edge, in pixels: a specialisation constant (splat/tile.glsl) of every kernel that
+// bins or walks tiles, one value per renderer (host/gpu/splat_renderer.hpp). Smaller tiles list
+// more entries and evaluate fewer pixel-entry pairs that miss.
+#define SPLAT_TILE_CONSTANT_ID 8
+#define SPLAT_TILE_DEFAULT 16
+#define SPLAT_TILE_MIN 8
+#define SPLAT_TILE_MAX 16
 #define SPLAT_WORKGROUP_SIZE 256
 
 #define SPLAT_NEAR_PLANE 0.01
@@ -92,7 +97,7 @@ struct SplatCameraPush {
   uint gaussian_count;
   float background;
   uint image_plane_stride;  // floats between image planes: pixels rounded up to SPLAT_PLANE_ALIGNMENT
-  uint reserved;
+  uint tile_size;           // the TILE the frame was binned with (the kernels use their constant)
 };
 
 struct TileRange {
@@ -116,6 +121,7 @@ SHARED_CHECK_SIZE(ProjectedGaussian, 48);
 SHARED_CHECK_OFFSET(ProjectedGaussian, radius, 32);
 SHARED_CHECK_SIZE(SplatCameraPush, 96);
 SHARED_CHECK_OFFSET(SplatCameraPush, width, 64);
+SHARED_CHECK_OFFSET(SplatCameraPush, tile_size, 92);
 SHARED_CHECK_SIZE(TileRange, 8);
 
 #endif

@@ -120,6 +120,11 @@ TEST(Config, ErrorsNameTheKey) {
                {"c.toml:4:", "'mapping.max_gaussians' (150000) must be 0 or >= densify.max_gaussians (200000)"});
   EXPECT_EQ(parse_config("[densify]\nmax_gaussians = 200000\n[mapping]\nmax_gaussians = 0\n", "c.toml").mapping.max_gaussians,
             0u);
+  expect_error([] { parse_config("[render]\ntile_size = 12\n", "c.toml"); },
+               {"c.toml:2:", "'render.tile_size' (12) must be 0 (by device), 8 or 16"});
+  expect_error([] { preset_config("tiny", {{"render.tile_size", "32"}}); },
+               {"--set render.tile_size=32", "'render.tile_size' must be in [0, 16], got 32"});
+  EXPECT_EQ(preset_config("tiny", {{"render.tile_size", "8"}}).render.tile_size, 8u);
   expect_error([] { parse_config("[loss\n", "c.toml"); }, {"c.toml:1:"});
   expect_error([] { parse_config("[chunk]\nduration = 0.1\n[chunk]\n", "c.toml"); }, {"c.toml:3:"});
   expect_error([] { parse_config("preset = 1\n", "c.toml"); }, {"'preset' must be a string"});

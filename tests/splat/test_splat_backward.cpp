@@ -27,6 +27,7 @@ struct BackwardCase {
   host::GradientAccumulation accumulation;
   bool hard = false;
   host::SplatBackwardKernel kernel = {};
+  uint32_t tile = 0;  // the tiles' edge; 0: the device's
 };
 
 // random_scene plus opaque stacks and border-straddling Gaussians.
@@ -50,7 +51,7 @@ std::vector<reference::Gaussian> hard_scene(std::mt19937& rng, int count, const 
 
 void PrintTo(const BackwardCase& c, std::ostream* os) {
   *os << "seed " << c.seed << ", " << c.width << "x" << c.height << ", " << c.count << " Gaussians, "
-      << host::to_string(c.accumulation);
+      << host::to_string(c.accumulation) << ", tiles " << c.tile;
 }
 
 host::PinholeCamera gpu_camera(const reference::Camera& c) {
@@ -68,10 +69,10 @@ class SplatBackwardRun {
  public:
   SplatBackwardRun(engine::Context& context, engine::PipelineCache& cache, const reference::Camera& camera,
                    uint32_t count, host::GradientAccumulation accumulation,
-                   const host::SplatBackwardKernel& kernel = {})
+                   const host::SplatBackwardKernel& kernel = {}, uint32_t tile = 0)
       : context_(context),
-        renderer_(context, cache, gpu_camera(camera), count),
-        backward_(context, cache, count, accumulation, kernel),
+        renderer_(context, cache, gpu_camera(camera), count, tile),
+        backward_(context, cache, count, renderer_.tiles().size, accumulation, kernel),
         gaussians_(engine::device_buffer<shared::GaussianParams>(context, count, "test gaussians")),
         param_gradients_(engine::device_buffer<shared::GaussianParams>(context, count, "test param gradients")),
         mean2d_(engine::device_buffer<float>(context, 2 * size_t{count}, "test mean2d gradients")),
@@ -180,7 +181,7 @@ TEST_P(SplatBackwardTest, MatchesTheDoublePrecisionReference) {
     EXPECT_GT(forward.stopped_early.sum(), 0) << "the hard scene should stop some pixels early";
   }
 
-  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.kernel);
+  SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.kernel, c.tile);
   const GpuGradients got = run.run(to_gpu(scene), T_cw, float(background), upstream);
 
   std::array<double, 12> scale{};
@@ -226,7 +227,21 @@ INSTANTIATE_TEST_SUITE_P(
                       BackwardCase{14, 45, 33, 80, host::GradientAccumulation::FloatAtomics, false,
                                    {host::SubgroupSums::Butterfly, 2}},
                       BackwardCase{15, 70, 50, 150, host::GradientAccumulation::EntrySlots, true,
-                                   {host::SubgroupSums::Butterfly, 4}}),
+                                   {host::SubgroupSums::Butterfly, 4}},
+                      // Both tile sizes, whichever the device's is, with every accumulation, both
+                      // sums and pixels per invocation up to the tile's edge.
+                      BackwardCase{16, 70, 50, 150, host::GradientAccumulation::EntrySlots, true, {}, 8},
+                      BackwardCase{17, 70, 50, 150, host::GradientAccumulation::EntrySlots, true, {}, 16},
+                      BackwardCase{18, 45, 33, 40, host::GradientAccumulation::CompareAndSwap, false,
+                                   {host::SubgroupSums::Butterfly, 16}, 16},
+                      BackwardCase{19, 64, 48, 200, host::GradientAccumulation::FloatAtomics, true,
+                                   {host::SubgroupSums::Butterfly, 8}, 16},
+                      BackwardCase{20, 50, 40, 120, host::GradientAccumulation::CompareAndSwap, true,
+                                   {host::SubgroupSums::Butterfly, 8}, 8},
+                      BackwardCase{21, 33, 47, 80, host::GradientAccumulation::FloatAtomics, true,
+                                   {host::SubgroupSums::PerComponent, 2}, 8},
+                      BackwardCase{22, 45, 33, 80, host::GradientAccumulation::EntrySlots, false,
+                                   {host::SubgroupSums::PerComponent, 16}, 16}),
     [](const ::testing::TestParamInfo<BackwardCase>& test) {
       std::string mode = host::to_string(test.param.accumulation);
       std::replace(mode.begin(), mode.end(), '-', '_');
@@ -234,7 +249,8 @@ INSTANTIATE_TEST_SUITE_P(
              std::to_string(test.param.height) + "_n" + std::to_string(test.param.count) + "_" + mode +
              (test.param.hard ? "_hard" : "") +
              (test.param.kernel.sums == host::SubgroupSums::PerComponent ? "_per_component_sums" : "") +
-             (test.param.kernel.pixels_per_invocation ? fmt::format("_{}px", test.param.kernel.pixels_per_invocation) : "");
+             (test.param.kernel.pixels_per_invocation ? fmt::format("_{}px", test.param.kernel.pixels_per_invocation) : "") +
+             (test.param.tile ? fmt::format("_tile{}", test.param.tile) : "");
     });
 
 TEST_F(GpuTest, SplatBackwardAddsToTheGradientBufferAndIsBitReproducible) {
@@ -283,20 +299,63 @@ TEST_F(GpuTest, SplatBackwardGivesCulledAndNonFiniteGaussiansZeroGradients) {
   }
 }
 
-// Pixels per invocation: 0 is the device's choice (16 on CPU devices such as lavapipe, 1 on GPUs);
-// anything but a power of two up to the tile width is refused by name.
+// Pixels per invocation: 0 is the device's choice (the tile's edge on CPU devices such as
+// lavapipe, 1 on GPUs); anything but a power of two up to the tile's edge is refused by name.
 TEST_F(GpuTest, SplatBackwardPixelsPerInvocationAreChecked) {
-  const uint32_t device_choice = host::backward_pixels_per_invocation(context(), {});
-  EXPECT_EQ(device_choice, context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16u : 1u);
-  for (uint32_t p : {1u, 2u, 4u, 8u, 16u}) EXPECT_EQ(host::backward_pixels_per_invocation(context(), {{}, p}), p);
-  for (uint32_t p : {3u, 32u}) {
-    try {
-      host::SplatBackward backward(context(), pipelines(), 16, host::GradientAccumulation::EntrySlots, {{}, p});
-      ADD_FAILURE() << p << " pixels per invocation accepted";
-    } catch (const engine::EngineError& e) {
-      EXPECT_NE(std::string(e.what()).find("pixels per invocation"), std::string::npos) << e.what();
+  const bool cpu = context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  for (uint32_t tile : {8u, 16u}) {
+    EXPECT_EQ(host::backward_pixels_per_invocation(context(), {}, tile), cpu ? tile : 1u);
+    for (uint32_t p = 1; p <= tile; p *= 2) EXPECT_EQ(host::backward_pixels_per_invocation(context(), {{}, p}, tile), p);
+    for (uint32_t p : {3u, 2 * tile}) {
+      try {
+        host::SplatBackward backward(context(), pipelines(), 16, tile, host::GradientAccumulation::EntrySlots, {{}, p});
+        ADD_FAILURE() << p << " pixels per invocation accepted with tiles of " << tile;
+      } catch (const engine::EngineError& e) {
+        EXPECT_NE(std::string(e.what()).find("pixels per invocation"), std::string::npos) << e.what();
+      }
     }
   }
+}
+
+// Tiles: 0 is the device's choice (8 on CPU devices, 16 elsewhere); 8 and 16 are taken, anything
+// else is refused by name, and a backward refuses a frame binned with other tiles than its own.
+TEST_F(GpuTest, SplatTileSizesAreCheckedAndMustAgree) {
+  EXPECT_EQ(host::splat_tile_size(context(), 0), context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 16u);
+  for (uint32_t tile : {8u, 16u}) EXPECT_EQ(host::splat_tile_size(context(), tile), tile);
+  const host::PinholeCamera camera{30, 30, 15.5, 11.5, 32, 24};
+  for (uint32_t tile : {1u, 4u, 12u, 32u}) {
+    try {
+      host::SplatRenderer renderer(context(), pipelines(), camera, 4, tile);
+      ADD_FAILURE() << "tiles of " << tile << " accepted";
+    } catch (const engine::EngineError& e) {
+      EXPECT_NE(std::string(e.what()).find("tiles of " + std::to_string(tile) + " px"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(host::SplatBackward(context(), pipelines(), 4, tile), engine::EngineError) << tile;
+  }
+  host::SplatRenderer renderer(context(), pipelines(), camera, 4, 16);
+  EXPECT_EQ(renderer.tiles().x, 2u);
+  EXPECT_EQ(renderer.tiles().y, 2u);
+  engine::Buffer gaussians = engine::device_buffer<shared::GaussianParams>(context(), 4, "test gaussians");
+  engine::upload(context(), gaussians, std::vector<shared::GaussianParams>(4, shared::GaussianParams{
+                                                                                  0, 0, 2, -3, -3, -3, 1, 0, 0, 0, 2, 1}));
+  renderer.render(gaussians, 4, Eigen::Isometry3d::Identity(), 0.0f);
+  host::SplatBackward backward(context(), pipelines(), 4, 8);
+  backward.reserve(renderer.frame());
+  engine::Buffer pixel_gradients = engine::device_buffer<float>(context(), camera.plane_stride(), "test pixel grads");
+  engine::Buffer param_gradients = engine::device_buffer<shared::GaussianParams>(context(), 4, "test param grads");
+  engine::Buffer mean2d = engine::device_buffer<float>(context(), 8, "test mean2d grads");
+  engine::Buffer pose = engine::device_buffer<float>(context(), 6, "test pose grads");
+  engine::CommandBatch batch(context());
+  try {
+    backward.record(batch, renderer.frame(), gaussians, engine::BufferRange(pixel_gradients), 0,
+                    {engine::BufferRange(param_gradients), engine::BufferRange(mean2d), &pose, 0});
+    ADD_FAILURE() << "a frame of 16 px tiles went through a backward built for 8";
+  } catch (const engine::EngineError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiles of 8 px, the frame's are 16 px"), std::string::npos) << e.what();
+  }
+  host::SplatRenderer other(context(), pipelines(), camera, 4, 8);
+  host::SplatFrame frame = renderer.make_frame();
+  EXPECT_THROW(other.render(frame, gaussians, 4, Eigen::Isometry3d::Identity(), 0.0f), engine::EngineError);
 }
 
 TEST_F(GpuTest, SplatBackwardWithoutFloatAtomicsFallsBackToCompareAndSwap) {
@@ -306,7 +365,7 @@ TEST_F(GpuTest, SplatBackwardWithoutFloatAtomicsFallsBackToCompareAndSwap) {
   engine::Context limited(options);
   engine::PipelineCache cache(limited);
   EXPECT_EQ(host::atomic_accumulation(limited), host::GradientAccumulation::CompareAndSwap);
-  EXPECT_THROW(host::SplatBackward(limited, cache, 16, host::GradientAccumulation::FloatAtomics), engine::EngineError);
+  EXPECT_THROW(host::SplatBackward(limited, cache, 16, 0, host::GradientAccumulation::FloatAtomics), engine::EngineError);
 
   // The fallback gives the oracle's gradients on the limited context.
   std::mt19937 rng(21);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace e2egs::testing {
@@ -17,7 +18,19 @@ struct Case {
   uint32_t seed;
   int width, height;
   int count;
+  uint32_t tile = 16;  // the renderer's tile edge
 };
+
+// Every scene at both tile sizes.
+std::vector<Case> at_both_tile_sizes(std::initializer_list<Case> cases) {
+  std::vector<Case> out;
+  for (uint32_t tile : {8u, 16u})
+    for (Case c : cases) {
+      c.tile = tile;
+      out.push_back(c);
+    }
+  return out;
+}
 
 // Random scenes with what breaks renderers: Gaussians behind the camera and at the near plane,
 // straddling and beyond the image border, degenerate (needle-thin, huge), heavily overlapping,
@@ -51,7 +64,8 @@ std::vector<reference::Gaussian> hard_scene(std::mt19937& rng, int count, const 
 }
 
 void PrintTo(const Case& c, std::ostream* os) {
-  *os << "seed " << c.seed << ", " << c.width << "x" << c.height << ", " << c.count << " Gaussians";
+  *os << "seed " << c.seed << ", " << c.width << "x" << c.height << ", " << c.count << " Gaussians, tiles of "
+      << c.tile;
 }
 
 class SplatForwardTest : public GpuTest, public ::testing::WithParamInterface<Case> {};
@@ -71,7 +85,8 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
   host::SplatRenderer renderer(context(), pipelines(),
                                {float(camera.fx), float(camera.fy), float(camera.cx), float(camera.cy),
                                 uint32_t(c.width), uint32_t(c.height)},
-                               uint32_t(params.size()));
+                               uint32_t(params.size()), c.tile);
+  ASSERT_EQ(renderer.tiles().size, c.tile);
   fill_garbage(context(), renderer.image());
   fill_garbage(context(), renderer.projected());
   renderer.render(gaussians, uint32_t(params.size()), T_cw, float(background));
@@ -93,7 +108,9 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 
   // Projection of every Gaussian that is on screen.
   const auto projected = renderer.download_projected(uint32_t(params.size()));
-  const int tile = SPLAT_TILE, tiles_x = (c.width + tile - 1) / tile, tiles_y = (c.height + tile - 1) / tile;
+  const int tile = int(c.tile), tiles_x = (c.width + tile - 1) / tile, tiles_y = (c.height + tile - 1) / tile;
+  EXPECT_EQ(renderer.tiles().x, uint32_t(tiles_x));
+  EXPECT_EQ(renderer.tiles().y, uint32_t(tiles_y));
   auto tile_range = [&](double centre, double radius, int tiles) {
     return std::pair{std::clamp(int(std::floor((centre - radius) / tile)), 0, tiles),
                      std::clamp(int(std::floor((centre + radius) / tile)) + 1, 0, tiles)};
@@ -159,12 +176,46 @@ TEST_P(SplatForwardTest, MatchesTheDoublePrecisionReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SplatForwardTest,
-                         ::testing::Values(Case{1, 32, 24, 12}, Case{2, 48, 40, 60}, Case{3, 67, 45, 200},
-                                           Case{4, 160, 120, 1500}, Case{5, 17, 90, 40}),
+                         ::testing::ValuesIn(at_both_tile_sizes({Case{1, 32, 24, 12}, Case{2, 48, 40, 60},
+                                                                 Case{3, 67, 45, 200}, Case{4, 160, 120, 1500},
+                                                                 Case{5, 17, 90, 40}})),
                          [](const ::testing::TestParamInfo<Case>& test) {
                            return "seed" + std::to_string(test.param.seed) + "_" + std::to_string(test.param.width) +
-                                  "x" + std::to_string(test.param.height) + "_n" + std::to_string(test.param.count);
+                                  "x" + std::to_string(test.param.height) + "_n" + std::to_string(test.param.count) +
+                                  "_tile" + std::to_string(test.param.tile);
                          });
+
+// A tile lists every Gaussian that reaches one of its pixels, in depth order, so every pixel
+// composites the same Gaussians in the same order whatever the tiles' size: the images agree to
+// the bit (the entry counts do not).
+TEST_F(GpuTest, SplatImagesDoNotDependOnTheTileSize) {
+  std::mt19937 rng(14);
+  const reference::Camera camera{120, 120, 67.3, 50.2, 133, 101};
+  const Eigen::Isometry3d T_cw = host::make_pose(host::so3_exp(Eigen::Vector3d(-0.1, 0.15, 0.02)), Eigen::Vector3d(0.1, 0.2, -0.1));
+  const auto params = to_gpu(hard_scene(rng, 800, camera, T_cw));
+  engine::Buffer gaussians = engine::device_buffer<shared::GaussianParams>(context(), params.size(), "test gaussians");
+  engine::upload(context(), gaussians, params);
+  std::vector<host::SplatImages> images;
+  std::vector<uint32_t> entries;
+  for (uint32_t tile : {8u, 16u}) {
+    host::SplatRenderer renderer(context(), pipelines(),
+                                 {float(camera.fx), float(camera.fy), float(camera.cx), float(camera.cy),
+                                  uint32_t(camera.width), uint32_t(camera.height)},
+                                 uint32_t(params.size()), tile);
+    fill_garbage(context(), renderer.image());
+    renderer.render(gaussians, uint32_t(params.size()), T_cw, 0.2f);
+    images.push_back(renderer.download_images());
+    entries.push_back(renderer.intersection_count());
+  }
+  auto same_bits = [](const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same_bits(images[0].intensity, images[1].intensity));
+  EXPECT_TRUE(same_bits(images[0].alpha, images[1].alpha));
+  EXPECT_TRUE(same_bits(images[0].depth, images[1].depth));
+  EXPECT_TRUE(same_bits(images[0].transmittance, images[1].transmittance));
+  EXPECT_GT(entries[0], entries[1]);  // smaller tiles, more of them per Gaussian
+}
 
 TEST_F(GpuTest, SplatRendererOfNothingShowsTheBackground) {
   host::SplatRenderer renderer(context(), pipelines(), {20, 20, 9.5, 7.5, 20, 16}, 4);
