@@ -122,6 +122,7 @@ class SplatBackwardRun {
   }
 
   bool garbage_around_pose_untouched() const { return garbage_left_; }
+  uint32_t intersections() const { return renderer_.intersection_count(); }
 
  private:
   using BufferRange = engine::BufferRange;
@@ -272,6 +273,42 @@ TEST_F(GpuTest, SplatBackwardAddsToTheGradientBufferAndIsBitReproducible) {
     const auto base = fields(first.params[n]), sum = fields(added.params[n]);
     for (int k = 0; k < 12; ++k) EXPECT_FLOAT_EQ(float(sum[k]), float(base[k] + (k + 1))) << n << " " << kFieldNames[k];
   }
+}
+
+// The oracle's scenes list few entries per tile; here tiles hold several shared-memory batches
+// (up to TILE_PIXELS entries each), and the two tile sizes, which differ only in the order of
+// float additions, must agree as the oracle tests do.
+TEST_F(GpuTest, SplatBackwardAgreesAcrossTileSizesOnADenseScene) {
+  std::mt19937 rng(31);
+  const reference::Camera camera{130, 130, 79.5, 59.5, 160, 120};
+  const Eigen::Isometry3d T_cw = random_pose(rng, 0.2, 0.2);
+  auto scene = random_scene(rng, 12000, camera, T_cw);
+  std::uniform_real_distribution<double> faint(0.02, 0.06);  // so that few pixels stop early
+  for (auto& g : scene) {
+    const double opacity = faint(rng);
+    g.opacity_logit = std::log(opacity / (1 - opacity));
+  }
+  scene = rounded(scene);
+  const reference::PixelGradients upstream{random_image(rng, 120, 160, 1.0), random_image(rng, 120, 160, 0.5),
+                                           random_image(rng, 120, 160, 0.1)};
+  std::vector<GpuGradients> got;
+  for (uint32_t tile : {8u, 16u}) {
+    SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), host::GradientAccumulation::EntrySlots,
+                         {}, tile);
+    got.push_back(run.run(to_gpu(scene), T_cw, 0.2f, upstream));
+    const double per_tile = double(run.intersections()) / ((160 + tile - 1) / tile * ((120 + tile - 1) / tile));
+    EXPECT_GT(per_tile, 1.25 * tile * tile) << "tiles of " << tile << " should hold several batches";
+  }
+  std::array<double, 12> scale{};
+  for (const auto& g : got[1].params)
+    for (int k = 0; k < 12; ++k) scale[k] = std::max(scale[k], std::fabs(fields(g)[k]));
+  for (size_t n = 0; n < scene.size(); ++n) {
+    const auto a = fields(got[0].params[n]), b = fields(got[1].params[n]);
+    for (int k = 0; k < 12; ++k) ASSERT_NEAR(a[k], b[k], 1e-4 * scale[k] + 1e-12) << "Gaussian " << n << " " << kFieldNames[k];
+  }
+  double pose_norm = 0;
+  for (float v : got[1].pose) pose_norm += double(v) * v;
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(got[0].pose[k], got[1].pose[k], 1e-4 * std::sqrt(pose_norm)) << k;
 }
 
 TEST_F(GpuTest, SplatBackwardGivesCulledAndNonFiniteGaussiansZeroGradients) {

@@ -780,8 +780,9 @@ TEST(CliRun, TinyRoomRegression) {
   // Measured (lavapipe, seed 1, the tiny preset: motion sweep, the mapping's event depth over 12
   // chunks, 12-chunk bundle adjustment windows with poses free under the smoothness prior with the
   // heading on the cubic, windows of up to 400k events in the stages that fit the Gaussians and of up
-  // to 30k in tracking, translation steps scaled to the scene's depth, lambda 0.5): ATE SE(3) 0.0166 m,
-  // Sim(3) 0.0050 m, PSNR 21.43 dB (the stop-22 preset, 6-chunk windows and 240k events: 0.0168, 0.0056,
+  // to 30k in tracking, translation steps scaled to the scene's depth, lambda 0.5; 8-pixel tiles on
+  // lavapipe since stop 37): ATE SE(3) 0.0165 m, Sim(3) 0.0057 m, PSNR 21.64 dB (the same with
+  // 16-pixel tiles: 0.0166, 0.0050, 21.43; the stop-22 preset, 6-chunk windows and 240k events: 0.0168, 0.0056,
   // 21.60; the stop-21 preset, the geodesic for every part: 0.0154,
   // 0.0010, 21.60; the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
   // 0.0136, 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k
@@ -789,7 +790,8 @@ TEST(CliRun, TinyRoomRegression) {
   // SE(3) by up to 0.01 m.
   constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 88 / 273 pixels kept, 23 / 23 Gaussians moved (the same with the stop-22
+  // Gaussians: measured 98 / 281 pixels kept, 22 / 29 Gaussians moved (16-pixel tiles: 88 / 273,
+  // 23 / 23; the same with the stop-22
   // preset; the stop-21 preset: 105 /
   // 291, 25 / 29; the stop-18 preset: 104 /
   // 282, 23 / 37; the stop-17 preset: 124 / 314, 23 / 38).
