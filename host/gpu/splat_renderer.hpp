@@ -32,7 +32,7 @@ struct PinholeCamera {
 // The edge of the square screen tiles the rasterisers bin and walk (SPLAT_TILE_MIN to
 // SPLAT_TILE_MAX pixels, a power of two). 0: by device: 8 on CPU devices, where every invocation
 // evaluates every entry of its tile in 8-wide vectors, so that the quarter-size tiles, with 2.4x
-// the entries, evaluate fewer pairs that miss (1.3x a training iteration on lavapipe at 160x120
+// the entries, evaluate fewer pairs that miss (1.2-1.3x a training iteration on lavapipe at 160x120
 // and 346x260); 16 elsewhere, gsplat's tile, where the sort's entries and the threads a tile has
 // weigh more (not measured: no GPU was lent). Throws EngineError for any other value.
 uint32_t splat_tile_size(const engine::Context& context, uint32_t requested);
