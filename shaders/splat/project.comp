@@ -58,7 +58,7 @@ void main() {
   const float lambda_max = mid + sqrt(max(0.0, mid * mid - det));
   const float radius_f = ceil(sqrt(2.0 * log(255.0 * opacity)) * sqrt(lambda_max));
   const vec2 mean = vec2(pc.fx * p.x * inv_z + pc.cx, pc.fy * p.y * inv_z + pc.cy);
-  // Tiles whose pixels lie within [mean - r, mean + r] (pixel i sits in tile i / 16).
+  // Tiles whose pixels lie within [mean - r, mean + r] (pixel i sits in tile i / TILE).
   const ivec2 tile_min = clamp(ivec2(floor((mean - radius_f) / float(TILE))), ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   const ivec2 tile_max = clamp(ivec2(floor((mean + radius_f) / float(TILE))) + 1, ivec2(0), ivec2(pc.tiles_x, pc.tiles_y));
   if (tile_max.x <= tile_min.x || tile_max.y <= tile_min.y || !(radius_f < 1e6)) {
