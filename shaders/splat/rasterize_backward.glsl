@@ -174,6 +174,26 @@ void main() {
     }
     barrier();
 
+    // A workgroup of one subgroup (a CPU device's column per invocation) stores each entry's sums
+    // from the lanes that hold them, with neither the partials nor their barriers; 0.0 + sum is
+    // what the fixed-order sum below gives for one subgroup, so the two paths agree to the bit.
+    if (MAX_SUBGROUPS == 1 && gl_NumSubgroups == 1) {
+      for (uint n = 0; n < batch; ++n) {
+        float grad[SPLAT_GRAD2D_FLOATS] = float[](0, 0, 0, 0, 0, 0, 0, 0);
+        for (uint q = 0; q < PIXELS; ++q) accumulate(px[q], n, end - 1u - n, grad);
+        if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) {
+          const float sum = subgroup_transpose_sum(grad);
+          if (gl_SubgroupInvocationID < SPLAT_GRAD2D_FLOATS) store(s_target[n], gl_SubgroupInvocationID, 0.0 + sum);
+        } else {
+          for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
+            const float sum = subgroupAdd(grad[c]);
+            if (subgroupElect()) store(s_target[n], c, 0.0 + sum);
+          }
+        }
+      }
+      end -= batch;
+      continue;
+    }
     for (uint chunk = 0; chunk < batch; chunk += SPLAT_BACKWARD_CHUNK) {
       for (uint j = 0; j < SPLAT_BACKWARD_CHUNK; ++j) {  // uniform: every invocation reaches the sums
         const uint n = chunk + j;
