@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -193,7 +194,15 @@ void register_bench_splat(CLI::App& bench) {
       ->add_option("--tile-size", o->tile_size,
                    "Edge of the rasterisers' screen tiles in pixels: 8 or 16; 0 = by device (8 on CPU devices)")
       ->capture_default_str()
-      ->check(CLI::IsMember({0u, 8u, 16u}));
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            uint32_t size = 0;
+            const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), size);
+            const bool read = error == std::errc() && end == text.data() + text.size();
+            return read && (size == 0 || host::splat_tile_size_supported(size)) ? std::string()
+                                                                              : "expected 0, 8 or 16, got " + text;
+          },
+          "0|8|16"));
   add_device_options(*command, o->device);
   command->callback([o] { bench_splat(*o); });
 }

@@ -22,7 +22,7 @@ std::array<engine::SpecConstant, 1> tile_constant(const TileGrid& tiles) {
 
 uint32_t splat_tile_size(const engine::Context& context, uint32_t requested) {
   if (requested == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 16u;
-  if (requested < SPLAT_TILE_MIN || requested > SPLAT_TILE_MAX || !std::has_single_bit(requested))
+  if (!splat_tile_size_supported(requested))
     throw engine::EngineError(fmt::format("splat renderer: tiles of {} px (8 or 16)", requested));
   return requested;
 }
@@ -93,7 +93,6 @@ shared::SplatCameraPush SplatRenderer::push(const Eigen::Isometry3d& T_cw, uint3
   p.height = camera_.height;
   p.tiles_x = tiles_.x;
   p.tiles_y = tiles_.y;
-  p.tile_size = tiles_.size;
   p.gaussian_count = count;
   p.background = background;
   p.image_plane_stride = static_cast<uint32_t>(camera_.plane_stride());

@@ -36,12 +36,15 @@ struct PinholeCamera {
 // and 346x260); 16 elsewhere, gsplat's tile, where the sort's entries and the threads a tile has
 // weigh more (not measured: no GPU was lent). Throws EngineError for any other value.
 uint32_t splat_tile_size(const engine::Context& context, uint32_t requested);
+// The sizes splat_tile_size takes besides 0, for the configuration and the CLI to check up front.
+constexpr bool splat_tile_size_supported(uint32_t size) noexcept {
+  return size >= SPLAT_TILE_MIN && size <= SPLAT_TILE_MAX && (size & (size - 1)) == 0;
+}
 
 // Screen tiles of `size` pixels covering a width x height image.
 struct TileGrid {
-  uint32_t size = SPLAT_TILE_DEFAULT, x = 0, y = 0;
+  uint32_t size, x, y;
 
-  TileGrid() = default;
   TileGrid(uint32_t tile_size, uint32_t width, uint32_t height) noexcept
       : size(tile_size), x((width + tile_size - 1) / tile_size), y((height + tile_size - 1) / tile_size) {}
   uint32_t count() const noexcept { return x * y; }

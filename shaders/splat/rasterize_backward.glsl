@@ -85,6 +85,20 @@ float subgroup_transpose_sum(float v[SPLAT_GRAD2D_FLOATS]) {
   return sum;
 }
 
+// The subgroup's sums of one entry's gradient components: each lane that ends with component c's
+// sum hands it to `deliver` (a store into the entry's target when the workgroup is one subgroup,
+// else a partial for the fixed-order sum over subgroups).
+#define SUBGROUP_COMPONENT_SUMS(grad, deliver)                                                \
+  if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) { \
+    const float sum = subgroup_transpose_sum(grad);                                           \
+    if (gl_SubgroupInvocationID < SPLAT_GRAD2D_FLOATS) deliver(gl_SubgroupInvocationID, sum);  \
+  } else {                                                                                    \
+    for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {                                          \
+      const float sum = subgroupAdd(grad[c]);                                                 \
+      if (subgroupElect()) deliver(c, sum);                                                   \
+    }                                                                                         \
+  }
+
 // One pixel's state while the tile's entries are walked back to front.
 struct PixelState {
   vec2 p;
@@ -181,15 +195,9 @@ void main() {
       for (uint n = 0; n < batch; ++n) {
         float grad[SPLAT_GRAD2D_FLOATS] = float[](0, 0, 0, 0, 0, 0, 0, 0);
         for (uint q = 0; q < PIXELS; ++q) accumulate(px[q], n, end - 1u - n, grad);
-        if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) {
-          const float sum = subgroup_transpose_sum(grad);
-          if (gl_SubgroupInvocationID < SPLAT_GRAD2D_FLOATS) store(s_target[n], gl_SubgroupInvocationID, 0.0 + sum);
-        } else {
-          for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
-            const float sum = subgroupAdd(grad[c]);
-            if (subgroupElect()) store(s_target[n], c, 0.0 + sum);
-          }
-        }
+#define STORE_SUM(c, sum) store(s_target[n], c, 0.0 + sum)
+        SUBGROUP_COMPONENT_SUMS(grad, STORE_SUM)
+#undef STORE_SUM
       }
       end -= batch;
       continue;
@@ -201,15 +209,9 @@ void main() {
         if (n < batch)
           for (uint q = 0; q < PIXELS; ++q) accumulate(px[q], n, end - 1u - n, grad);
         const uint partial = (gl_SubgroupID * SPLAT_BACKWARD_CHUNK + j) * SPLAT_GRAD2D_FLOATS;
-        if (SUBGROUP_SUMS == SPLAT_SUBGROUP_SUMS_BUTTERFLY && gl_SubgroupSize >= SPLAT_GRAD2D_FLOATS) {
-          const float sum = subgroup_transpose_sum(grad);
-          if (gl_SubgroupInvocationID < SPLAT_GRAD2D_FLOATS) s_partial[partial + gl_SubgroupInvocationID] = sum;
-        } else {
-          for (uint c = 0; c < SPLAT_GRAD2D_FLOATS; ++c) {
-            const float sum = subgroupAdd(grad[c]);
-            if (subgroupElect()) s_partial[partial + c] = sum;
-          }
-        }
+#define KEEP_PARTIAL(c, sum) s_partial[partial + (c)] = sum
+        SUBGROUP_COMPONENT_SUMS(grad, KEEP_PARTIAL)
+#undef KEEP_PARTIAL
       }
       barrier();
       // Fixed-order sum over subgroups: the result does not depend on scheduling.

@@ -97,7 +97,7 @@ struct SplatCameraPush {
   uint gaussian_count;
   float background;
   uint image_plane_stride;  // floats between image planes: pixels rounded up to SPLAT_PLANE_ALIGNMENT
-  uint tile_size;           // the TILE the frame was binned with (the kernels use their constant)
+  uint reserved;
 };
 
 struct TileRange {
@@ -121,7 +121,6 @@ SHARED_CHECK_SIZE(ProjectedGaussian, 48);
 SHARED_CHECK_OFFSET(ProjectedGaussian, radius, 32);
 SHARED_CHECK_SIZE(SplatCameraPush, 96);
 SHARED_CHECK_OFFSET(SplatCameraPush, width, 64);
-SHARED_CHECK_OFFSET(SplatCameraPush, tile_size, 92);
 SHARED_CHECK_SIZE(TileRange, 8);
 
 #endif
