@@ -4,6 +4,7 @@
 #include "host/eval/ate_json.hpp"
 #include "host/eval/depth_eval.hpp"
 #include "host/eval/image_eval.hpp"
+#include "host/eval/run_summary.hpp"
 #include "host/eval/trajectory_metrics.hpp"
 #include "host/geometry/trajectory.hpp"
 #include "host/io/atomic_write.hpp"
@@ -14,12 +15,15 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 namespace e2egs::tools {
 namespace {
@@ -31,6 +35,8 @@ struct EvalOptions {
   std::filesystem::path est, gt, renders, frames, depths, depth_frames, json, report;
   std::string align = "sim3";
   double max_dt = 0.01, depth_scale = 1.0;
+  std::vector<std::filesystem::path> runs;
+  bool markdown = false;
 };
 
 nlohmann::json trajectory_json(const EvalOptions& o, const host::Trajectory& est, const host::Trajectory& gt,
@@ -117,14 +123,107 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   });
 }
 
+// A cell of the runs table: "-" where the run has no such figure, "nan" where it was not finite.
+std::string figure_text(const std::optional<double>& v, int decimals) {
+  if (!v) return "-";
+  if (!std::isfinite(*v)) return "nan";
+  return fmt::format("{:.{}f}", *v, decimals);
+}
+
+void print_table(const std::vector<std::vector<std::string>>& rows, bool markdown) {
+  // Names (the run, its status) left, numbers right, so that a column's decimal points line up.
+  const auto is_name = [](size_t column) { return column == 0 || column == 2; };
+  std::vector<size_t> widths(rows.front().size(), 0);
+  for (const auto& row : rows)
+    for (size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], row[c].size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    std::string line = markdown ? "|" : "";
+    for (size_t c = 0; c < rows[r].size(); ++c) {
+      const std::string& cell = rows[r][c];
+      const std::string padded =
+          is_name(c) ? fmt::format("{:<{}}", cell, widths[c]) : fmt::format("{:>{}}", cell, widths[c]);
+      line += markdown ? " " + padded + " |" : (c ? "  " : "") + padded;
+    }
+    fmt::print("{}\n", line);
+    if (markdown && r == 0) {
+      std::string rule = "|";
+      for (size_t c = 0; c < widths.size(); ++c) rule += (is_name(c) ? "---" : "--:") + std::string("|");
+      fmt::print("{}\n", rule);
+    }
+  }
+}
+
+// --runs: one row per run folder from its metrics.json, then the statistics of each figure.
+void summarise_runs(const EvalOptions& o) {
+  if (!o.json.empty()) host::check_writable(o.json);
+  std::vector<host::RunFigures> runs;
+  for (const std::filesystem::path& folder : o.runs) runs.push_back(host::read_run_figures(folder));
+  const std::vector<host::RunFigureColumn>& columns = host::run_figure_columns();
+
+  std::vector<std::vector<std::string>> rows;
+  rows.push_back({"run", "seed", "status"});
+  for (const host::RunFigureColumn& c : columns) rows.back().emplace_back(c.label);
+  for (size_t r = 0; r < runs.size(); ++r) {
+    rows.push_back({o.runs[r].string(), fmt::format("{}", runs[r].seed), runs[r].status});
+    for (size_t c = 0; c < columns.size(); ++c)
+      rows.back().push_back(figure_text(runs[r].values[c], columns[c].decimals));
+  }
+  std::vector<host::FigureStatistics> statistics;
+  for (size_t c = 0; c < columns.size(); ++c) statistics.push_back(host::figure_statistics(runs, c));
+  const auto add_statistic = [&](const char* name, double host::FigureStatistics::*field) {
+    rows.push_back({name, "", ""});
+    for (size_t c = 0; c < columns.size(); ++c)
+      rows.back().push_back(statistics[c].count ? figure_text(statistics[c].*field, columns[c].decimals) : "-");
+  };
+  add_statistic("mean", &host::FigureStatistics::mean);
+  add_statistic("median", &host::FigureStatistics::median);
+  add_statistic("min", &host::FigureStatistics::min);
+  add_statistic("max", &host::FigureStatistics::max);
+  rows.push_back({"runs with the figure", "", ""});
+  for (const host::FigureStatistics& s : statistics) rows.back().push_back(fmt::format("{}", s.count));
+  print_table(rows, o.markdown);
+
+  size_t incomplete = 0;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    for (const std::string& note : runs[r].notes) fmt::print("note: {}: {}\n", o.runs[r].string(), note);
+    if (runs[r].status != "complete") ++incomplete;
+  }
+  for (size_t c = 0; c < columns.size(); ++c)
+    if (statistics[c].non_finite)
+      fmt::print("note: {} is not finite in {} run(s), left out of its statistics\n", columns[c].key,
+                 statistics[c].non_finite);
+  if (incomplete) fmt::print("warning: {} of {} runs did not complete (status column)\n", incomplete, runs.size());
+
+  if (o.json.empty()) return;
+  nlohmann::json json_runs = nlohmann::json::array(), summary = nlohmann::json::object();
+  for (size_t r = 0; r < runs.size(); ++r) {
+    nlohmann::json figures = nlohmann::json::object();
+    for (size_t c = 0; c < columns.size(); ++c)
+      figures[std::string(columns[c].key)] = runs[r].values[c] ? nlohmann::json(*runs[r].values[c]) : nlohmann::json();
+    json_runs.push_back({{"run", o.runs[r].string()},
+                         {"metrics", runs[r].metrics.string()},
+                         {"seed", runs[r].seed},
+                         {"status", runs[r].status},
+                         {"figures", figures},
+                         {"notes", runs[r].notes}});
+  }
+  for (size_t c = 0; c < columns.size(); ++c) {
+    const host::FigureStatistics& s = statistics[c];
+    summary[std::string(columns[c].key)] = {{"count", s.count}, {"non_finite", s.non_finite}, {"mean", s.mean},
+                                            {"median", s.median}, {"min", s.min}, {"max", s.max}};
+  }
+  write_text(o.json, nlohmann::json{{"runs", json_runs}, {"summary", summary}}.dump(2) + "\n");
+}
+
 void run_eval(const EvalOptions& o) {
+  if (!o.runs.empty()) return summarise_runs(o);
   using host::InputError;
   const bool trajectory = !o.est.empty() || !o.gt.empty();
   const bool images = !o.renders.empty() || !o.frames.empty();
   const bool depths = !o.depths.empty() || !o.depth_frames.empty();
   if (!trajectory && !images && !depths)
     throw InputError("nothing to evaluate: give --est and --gt (trajectory), --renders and --frames (images), "
-                     "--depths and --depth-frames (depth), or several");
+                     "--depths and --depth-frames (depth), or several; or --runs (run folders)");
   if (trajectory && (o.est.empty() || o.gt.empty()))
     throw InputError(o.est.empty() ? "--gt needs --est" : "--est needs --gt");
   if (images && (o.renders.empty() || o.frames.empty()))
@@ -221,7 +320,12 @@ void register_eval(CLI::App& app) {
       "relative error at --depth-scale (the trajectory's Sim(3) scale puts the map in the ground\n"
       "truth's units) and at the frame's best scale, a plane at the median true depth for reference,\n"
       "and the correlation of inverse depths; pixels where both depths are positive and finite.\n"
-      "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp, host/eval/depth_eval.hpp.");
+      "Runs: --runs takes the output folders of 'e2egs run' (several seeds or variants) and prints one row\n"
+      "per run from its metrics.json (seed, status, wall time, Gaussians, ATE SE(3) and Sim(3) as % of\n"
+      "the path, PSNR and SSIM colour-corrected, PSNR raw; '-' where a run has no such figure), then each\n"
+      "figure's mean, median, min and max over the runs that have it.\n"
+      "Conventions: host/eval/trajectory_metrics.hpp, host/eval/image_metrics.hpp, host/eval/depth_eval.hpp,\n"
+      "host/eval/run_summary.hpp.");
   command->add_option("--est", o->est, "Estimated trajectory (TUM)");
   command->add_option("--gt", o->gt, "Ground-truth trajectory (TUM)");
   command->add_option("--align", o->align, "Alignment: se3, sim3 or none")->capture_default_str();
@@ -236,7 +340,17 @@ void register_eval(CLI::App& app) {
       ->capture_default_str()
       ->check(positive_number());
   command->add_option("--json", o->json, "Write every number (with per-pose and per-frame values) as JSON");
-  command->add_option("--report", o->report, "Write a self-contained HTML report (plots, metrics, image pairs)");
+  auto* report =
+      command->add_option("--report", o->report, "Write a self-contained HTML report (plots, metrics, image pairs)");
+  auto* runs = command->add_option("--runs", o->runs,
+                                   "Run folders of 'e2egs run' (or their metrics.json): a table of their figures and "
+                                   "the mean, median, min and max of each");
+  auto* markdown = command->add_flag("--markdown", o->markdown, "With --runs: the table in Markdown");
+  markdown->needs(runs);
+  for (const char* other : {"--est", "--gt", "--align", "--max-dt", "--renders", "--frames", "--depths",
+                            "--depth-frames", "--depth-scale"})
+    runs->excludes(command->get_option(other));
+  runs->excludes(report);
   command->callback([o] { run_eval(*o); });
 }
 

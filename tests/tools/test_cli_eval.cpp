@@ -159,6 +159,41 @@ TEST(CliEval, DepthAtTheGivenScaleAndEachFramesBest) {
   EXPECT_TRUE(has(unscaled.output, "median relative error 0.5000 at scale 1")) << unscaled.output;
 }
 
+// Two run folders as `e2egs run` leaves them, one without ground truth.
+void write_runs(const TempDir& dir) {
+  dir.write("runs/s1/metrics.json",
+            R"({"status": "complete", "seed": 1, "wall_seconds": 89.0, "gaussians": 2500,
+                "ate": {"se3": {"rmse": 0.0265, "rmse_percent_of_length": 2.0},
+                        "sim3": {"rmse": 0.0228, "rmse_percent_of_length": 1.75, "scale": 1.036}},
+                "images": {"psnr": 16.8, "psnr_corrected": 20.25, "ssim_corrected": 0.531}})");
+  dir.write("runs/s2/metrics.json",
+            R"({"status": "interrupted", "seed": 2, "wall_seconds": 41.0, "gaussians": 2400,
+                "images": {"error": "no render lies within 0.01 s"}})");
+}
+
+TEST(CliEval, RunsSideBySideWithTheirStatistics) {
+  TempDir dir;
+  write_runs(dir);
+  const std::string runs = " --runs " + (dir / "runs/s1").string() + " " + (dir / "runs/s2/metrics.json").string();
+  const CliResult r = run_cli("eval" + runs + " --json " + (dir / "runs.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* expected : {"SE(3) %", "Sim(3) %", "PSNR cc dB", "complete", "interrupted", "2.00", "1.036",
+                               "20.25", "65.0", "2450", "runs with the figure",
+                               "no render lies within 0.01 s", "1 of 2 runs did not complete"})
+    EXPECT_TRUE(has(r.output, expected)) << expected << " in\n" << r.output;
+  const nlohmann::json j = read_json(dir / "runs.json");
+  EXPECT_EQ(j["runs"][1]["seed"], 2);
+  EXPECT_TRUE(j["runs"][1]["figures"]["ate.se3.rmse"].is_null());
+  EXPECT_EQ(j["summary"]["ate.se3.rmse"]["count"], 1);
+  EXPECT_EQ(j["summary"]["wall_seconds"]["count"], 2);
+  EXPECT_DOUBLE_EQ(j["summary"]["wall_seconds"]["mean"].get<double>(), 65.0);
+  EXPECT_DOUBLE_EQ(j["summary"]["gaussians"]["median"].get<double>(), 2450.0);
+
+  const CliResult md = run_cli("eval --markdown" + runs);
+  ASSERT_EQ(md.exit_code, 0) << md.output;
+  EXPECT_TRUE(has(md.output, "| run ") && has(md.output, "|---|--:|---|--:|")) << md.output;
+}
+
 TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
   TempDir dir;
   write_frames(dir);
@@ -170,6 +205,9 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
   dir.write("run/missing.txt", "0.0 renders/nothing.png\n");
   host::write_image(dir / "run/renders/big.png", 80, 60, 1, std::vector<float>(80 * 60, 0.5f));
   dir.write("run/big.txt", "0.0 renders/big.png\n");
+  write_runs(dir);
+  dir.write("runs/bad/metrics.json", R"({"status": "complete", "seed": 1, "wall_seconds": 1, "gaussians": 1,
+                                         "ate": {"sim3": {"rmse": 1, "rmse_percent_of_length": 1, "scale": 1}}})");
   const std::string json = " --json " + (dir / "out.json").string();
   const std::string frames = " --frames " + (dir / "seq/images.txt").string();
   struct Case {
@@ -201,6 +239,11 @@ TEST(CliEval, BadInputFailsWithOneLineAndNoOutput) {
        "is 80x60 but ground truth"},
       {"eval --est " + f.est.string() + " --gt " + f.gt.string() + " --json " + (dir / "no/dir/x.json").string(),
        "does not exist"},
+      {"eval --runs " + (dir / "runs/s3").string() + json, "runs/s3: no such run folder"},
+      {"eval --runs " + (dir / "runs/s1").string() + " " + (dir / "runs/bad").string() + json,
+       "runs/bad/metrics.json: missing key 'ate.se3'"},
+      {"eval --runs " + (dir / "runs/s1").string() + " --est " + f.est.string() + json, "excludes"},
+      {"eval --markdown --est " + f.est.string() + " --gt " + f.gt.string() + json, "requires --runs"},
   };
   for (const Case& c : cases) {
     const CliResult r = run_cli(c.args);

@@ -359,6 +359,32 @@ TEST(CliRun, SameSeedSameDeviceGivesTheSameResultAndEvalReadsItAsTheRunDid) {
       else EXPECT_EQ(eval[key], value) << key;
     }
   }
+
+  // `e2egs eval --runs` reads the run folders' figures under the keys run writes them with.
+  const fs::path runs_json = dir / "runs.json";
+  const CliResult summary = run_cli("eval --runs " + (dir / "a").string() + " " + (dir / "b").string() + " --json " +
+                                    runs_json.string());
+  ASSERT_EQ(summary.exit_code, 0) << summary.output;
+  EXPECT_TRUE(has(summary.output, "median")) << summary.output;
+  const nlohmann::json j = nlohmann::json::parse(read_text(runs_json));
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& [key, value] : j["runs"][0]["figures"].items()) {
+    SCOPED_TRACE(key);
+    nlohmann::json expected = m;
+    for (size_t start = 0, dot = 0; dot != std::string::npos; start = dot + 1) {
+      dot = key.find('.', start);
+      expected = expected.at(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    }
+    ASSERT_TRUE(value.is_number()) << value.dump();
+    EXPECT_EQ(value.get<double>(), expected.get<double>());
+    EXPECT_EQ(j["summary"][key]["count"], 2);
+    // Two runs alike to the bit: every statistic is the run's figure (the wall time aside).
+    if (key != "wall_seconds") {
+      EXPECT_EQ(j["summary"][key]["median"].get<double>(), expected.get<double>());
+    }
+  }
+  EXPECT_EQ(j["runs"][1]["seed"], 3);
+  EXPECT_EQ(j["runs"][1]["status"], "complete");
 }
 
 // The tiny dataset as another layout would hold it: its events, a TUM-VIE calibration JSON (pinhole,
