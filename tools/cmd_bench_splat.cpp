@@ -199,7 +199,7 @@ void register_bench_splat(CLI::App& bench) {
             uint32_t size = 0;
             const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), size);
             const bool read = error == std::errc() && end == text.data() + text.size();
-            return read && (size == 0 || host::splat_tile_size_supported(size)) ? std::string()
+            return read && (size == 0 || shared::splat_tile_size_supported(size)) ? std::string()
                                                                               : "expected 0, 8 or 16, got " + text;
           },
           "0|8|16"));

@@ -22,7 +22,7 @@ std::array<engine::SpecConstant, 1> tile_constant(const TileGrid& tiles) {
 
 uint32_t splat_tile_size(const engine::Context& context, uint32_t requested) {
   if (requested == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 8u : 16u;
-  if (!splat_tile_size_supported(requested))
+  if (!shared::splat_tile_size_supported(requested))
     throw engine::EngineError(fmt::format("splat renderer: tiles of {} px (8 or 16)", requested));
   return requested;
 }

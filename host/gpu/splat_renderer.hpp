@@ -34,12 +34,9 @@ struct PinholeCamera {
 // evaluates every entry of its tile in 8-wide vectors, so that the quarter-size tiles, with 2.4x
 // the entries, evaluate fewer pairs that miss (1.2-1.3x a training iteration on lavapipe at 160x120
 // and 346x260); 16 elsewhere, gsplat's tile, where the sort's entries and the threads a tile has
-// weigh more (not measured: no GPU was lent). Throws EngineError for any other value.
+// weigh more (not measured: no GPU was lent). Throws EngineError for any other value
+// (shared::splat_tile_size_supported).
 uint32_t splat_tile_size(const engine::Context& context, uint32_t requested);
-// The sizes splat_tile_size takes besides 0, for the configuration and the CLI to check up front.
-constexpr bool splat_tile_size_supported(uint32_t size) noexcept {
-  return size >= SPLAT_TILE_MIN && size <= SPLAT_TILE_MAX && (size & (size - 1)) == 0;
-}
 
 // Screen tiles of `size` pixels covering a width x height image.
 struct TileGrid {

@@ -1,9 +1,9 @@
 #include "host/pipeline/config.hpp"
 
 #include "host/io/atomic_write.hpp"
-#include "host/gpu/splat_renderer.hpp"
 #include "host/io/input_error.hpp"
 #include "host/pipeline/config_keys.hpp"
+#include "shaders/splat/splat_shared.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -284,7 +284,7 @@ void check_consistency(const Config& c, const toml::table& root, const Locator& 
   require(c.mapping.max_gaussians == 0 || c.mapping.max_gaussians >= c.densify.max_gaussians,
           "densify.max_gaussians", c.densify.max_gaussians, "mapping.max_gaussians", c.mapping.max_gaussians,
           "0 or >=", "<=");
-  if (c.render.tile_size != 0 && !splat_tile_size_supported(c.render.tile_size))
+  if (c.render.tile_size != 0 && !shared::splat_tile_size_supported(c.render.tile_size))
     locator.fail(node_of("render.tile_size"), "render.tile_size",
                  fmt::format("({}) must be 0 (by device), 8 or 16", c.render.tile_size));
   // A factor of 1 or below would call an ordinary iteration's noise an explosion.

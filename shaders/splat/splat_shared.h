@@ -123,4 +123,16 @@ SHARED_CHECK_SIZE(SplatCameraPush, 96);
 SHARED_CHECK_OFFSET(SplatCameraPush, width, 64);
 SHARED_CHECK_SIZE(TileRange, 8);
 
+#ifdef __cplusplus
+namespace e2egs::shared {
+// The tile edges the kernels are built for (SPLAT_TILE_MIN to SPLAT_TILE_MAX pixels, a power of
+// two), for the renderer, the configuration and the CLI to check up front.
+constexpr bool splat_tile_size_supported(uint size) noexcept {
+  return size >= SPLAT_TILE_MIN && size <= SPLAT_TILE_MAX && (size & (size - 1)) == 0;
+}
+static_assert(splat_tile_size_supported(SPLAT_TILE_DEFAULT) && splat_tile_size_supported(SPLAT_TILE_MIN) &&
+              splat_tile_size_supported(SPLAT_TILE_MAX), "the default and the bounds must be powers of two");
+}  // namespace e2egs::shared
+#endif
+
 #endif
