@@ -14,6 +14,8 @@ namespace e2egs::engine {
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+// The largest workgroup of any kernel under shaders/ (256 invocations: the sorts, scans, splatting).
+constexpr uint32_t kMaxWorkgroupInvocations = 256;
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                 VkDebugUtilsMessageTypeFlagsEXT,
@@ -83,6 +85,7 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   info.api_version = props.properties.apiVersion;
   info.driver_name = driver.driverName;
   info.subgroup_size = subgroup.subgroupSize;
+  info.min_subgroup_size = info.max_subgroup_size = subgroup.subgroupSize;
   const bool compute_stage = subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT;
   info.subgroup_basic = compute_stage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_BASIC_BIT);
   info.subgroup_vote = compute_stage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_VOTE_BIT);
@@ -101,6 +104,29 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   VkPhysicalDeviceFeatures features{};
   vkGetPhysicalDeviceFeatures(device, &features);
   info.shader_int64 = features.shaderInt64;
+
+  if (has_device_extension(device, VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME)) {
+    VkPhysicalDeviceSubgroupSizeControlFeaturesEXT control{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
+    VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    features2.pNext = &control;
+    vkGetPhysicalDeviceFeatures2(device, &features2);
+    VkPhysicalDeviceSubgroupSizeControlPropertiesEXT range{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES_EXT};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &range;
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    const bool compute = range.requiredSubgroupSizeStages & VK_SHADER_STAGE_COMPUTE_BIT;
+    const bool in_range = range.minSubgroupSize <= info.subgroup_size && info.subgroup_size <= range.maxSubgroupSize;
+    // Every kernel of up to kMaxWorkgroupInvocations invocations must fit in the subgroups allowed.
+    const bool fits = uint64_t{info.subgroup_size} * range.maxComputeWorkgroupSubgroups >= kMaxWorkgroupInvocations;
+    if (control.subgroupSizeControl && compute && in_range && fits) {
+      info.subgroup_size_control = true;
+      info.min_subgroup_size = range.minSubgroupSize;
+      info.max_subgroup_size = range.maxSubgroupSize;
+      info.max_compute_workgroup_subgroups = range.maxComputeWorkgroupSubgroups;
+    }
+  }
 
   if (has_device_extension(device, VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME)) {
     VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomics{
@@ -320,15 +346,24 @@ Context::Context(const ContextOptions& options)
   float_atomics_ = info_.float32_atomic_add_buffer && !options.disable_float_atomics;
 
   std::vector<const char*> extensions;
-  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomics{
-      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   features.features.shaderInt64 = info_.shader_int64;
+  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomics{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
   if (info_.float32_atomic_add_buffer) {
     extensions.push_back(VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME);
     atomics.shaderBufferFloat32AtomicAdd = VK_TRUE;
     atomics.shaderSharedFloat32AtomicAdd = info_.float32_atomic_add_shared;
+    atomics.pNext = features.pNext;
     features.pNext = &atomics;
+  }
+  VkPhysicalDeviceSubgroupSizeControlFeaturesEXT subgroup_control{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
+  if (info_.subgroup_size_control) {
+    extensions.push_back(VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
+    subgroup_control.subgroupSizeControl = VK_TRUE;
+    subgroup_control.pNext = features.pNext;
+    features.pNext = &subgroup_control;
   }
 
   const float priority = 1.0f;

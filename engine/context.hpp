@@ -25,7 +25,15 @@ struct DeviceInfo {
   VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
   uint32_t api_version = 0;
   std::string driver_name;
+  // The subgroup size every compute pipeline runs with: the device's reported subgroupSize, which
+  // the pipelines require of the driver where subgroup_size_control allows (engine/pipeline.cpp).
+  // Without it some drivers (Intel's) run fewer active lanes than gl_SubgroupSize says, which the
+  // kernels' scans and sums cannot survive; engine/subgroup_probe.hpp checks what a device runs.
   uint32_t subgroup_size = 0;
+  uint32_t min_subgroup_size = 0;  // the range a pipeline may require (both subgroup_size without control)
+  uint32_t max_subgroup_size = 0;
+  uint32_t max_compute_workgroup_subgroups = 0;  // 0: not reported (no subgroup size control)
+  bool subgroup_size_control = false;  // VK_EXT_subgroup_size_control, usable for compute pipelines
   bool subgroup_basic = false;
   bool subgroup_vote = false;
   bool subgroup_arithmetic = false;
@@ -108,6 +116,8 @@ class Context {
   VkCommandPool command_pool() const noexcept { return command_pool_.get(); }
   const DeviceInfo& info() const noexcept { return info_; }
   bool float_atomics() const noexcept { return float_atomics_; }
+  // Whether pipelines require info().subgroup_size of the driver (see DeviceInfo::subgroup_size).
+  bool requires_subgroup_size() const noexcept { return info_.subgroup_size_control; }
   ValidationLog& validation_log() noexcept { return *validation_log_; }
   bool validation_enabled() const noexcept { return validation_; }
 

@@ -1,6 +1,7 @@
 #include "engine/pipeline.hpp"
 
 #include "engine/error.hpp"
+#include "engine/primitives/subgroup_probe.hpp"
 #include "engine/spirv_registry.hpp"
 
 #include <fmt/format.h>
@@ -9,7 +10,7 @@
 
 namespace e2egs::engine {
 
-PipelineCache::PipelineCache(const Context& context) : context_(context) {}
+PipelineCache::PipelineCache(const Context& context) : context_(context) { check_subgroup_layout(*this); }
 
 const ComputePipeline& PipelineCache::get(const KernelSignature& signature,
                                           std::span<const SpecConstant> constants) {
@@ -94,6 +95,12 @@ std::unique_ptr<ComputePipeline> PipelineCache::build(const KernelSignature& sig
   info.stage.module = raw_module;
   info.stage.pName = "main";
   info.stage.pSpecializationInfo = entries.empty() ? nullptr : &specialization;
+  // Kernels index shared memory by gl_SubgroupID and scan across gl_SubgroupSize lanes: both must
+  // describe the subgroups that actually run (DeviceInfo::subgroup_size).
+  VkPipelineShaderStageRequiredSubgroupSizeCreateInfoEXT required_size{
+      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_REQUIRED_SUBGROUP_SIZE_CREATE_INFO_EXT};
+  required_size.requiredSubgroupSize = context_.info().subgroup_size;
+  if (context_.requires_subgroup_size()) info.stage.pNext = &required_size;
   info.layout = layout;
   VkPipeline pipeline = VK_NULL_HANDLE;
   E2EGS_VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));

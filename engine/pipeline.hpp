@@ -38,6 +38,7 @@ struct ComputePipeline {
 
 class PipelineCache {
  public:
+  // Checks first that the device runs the subgroups the kernels assume (check_subgroup_layout).
   explicit PipelineCache(const Context& context);
   PipelineCache(const PipelineCache&) = delete;
   PipelineCache& operator=(const PipelineCache&) = delete;

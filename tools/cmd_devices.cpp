@@ -20,14 +20,17 @@ void register_devices(CLI::App& app) {
       chosen = &engine::Context::choose_device(devices, "");
     } catch (const std::exception&) {
     }
-    fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>13}  {}\n", "index", "name", "type", "vulkan", "subgroup",
-               "float32 atom", "status");
+    fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>14} {:>13}  {}\n", "index", "name", "type", "vulkan", "subgroup",
+               "size control", "float32 atom", "status");
     for (const engine::DeviceInfo& d : devices) {
       const auto missing = d.missing_requirements();
       std::string status = missing.empty() ? (chosen == &d ? "usable (default)" : "usable") : "unusable: lacks ";
       for (size_t i = 0; i < missing.size(); ++i) status += (i ? ", " : "") + missing[i];
-      fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>13}  {}\n", d.index, d.name, d.type_name(),
-                 d.api_version_string(), d.subgroup_size, d.float32_atomic_add_buffer ? "yes" : "no", status);
+      // The range a pipeline may require; the engine requires `subgroup` where it can.
+      const std::string control =
+          d.subgroup_size_control ? fmt::format("{}-{}", d.min_subgroup_size, d.max_subgroup_size) : "no";
+      fmt::print("{:<5} {:<40} {:<15} {:<8} {:>8} {:>14} {:>13}  {}\n", d.index, d.name, d.type_name(),
+                 d.api_version_string(), d.subgroup_size, control, d.float32_atomic_add_buffer ? "yes" : "no", status);
     }
   });
 }
