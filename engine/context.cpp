@@ -14,8 +14,6 @@ namespace e2egs::engine {
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
-// The largest workgroup of any kernel under shaders/ (256 invocations: the sorts, scans, splatting).
-constexpr uint32_t kMaxWorkgroupInvocations = 256;
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                 VkDebugUtilsMessageTypeFlagsEXT,
@@ -99,6 +97,7 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   info.max_push_constant_bytes = limits.maxPushConstantsSize;
   for (int i = 0; i < 3; ++i) info.max_workgroup_count[i] = limits.maxComputeWorkGroupCount[i];
   info.max_workgroup_invocations = limits.maxComputeWorkGroupInvocations;
+  for (int i = 0; i < 3; ++i) info.max_workgroup_size[i] = limits.maxComputeWorkGroupSize[i];
   info.timestamp_period_ns = limits.timestampPeriod;
 
   VkPhysicalDeviceFeatures features{};
@@ -206,6 +205,9 @@ std::vector<std::string> DeviceInfo::missing_requirements() const {
   if (max_shared_memory_bytes < 16384)
     missing.push_back(fmt::format("16 KiB of shared memory (device has {})", max_shared_memory_bytes));
   if (max_push_constant_bytes < 128) missing.emplace_back("128 bytes of push constants");
+  if (max_workgroup_invocations < kMaxWorkgroupInvocations || max_workgroup_size[0] < kMaxWorkgroupInvocations)
+    missing.push_back(fmt::format("workgroups of {} invocations (device has {}, {} in x)", kMaxWorkgroupInvocations,
+                                  max_workgroup_invocations, max_workgroup_size[0]));
   return missing;
 }
 

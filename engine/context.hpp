@@ -19,6 +19,10 @@
 
 namespace e2egs::engine {
 
+// The largest workgroup of any kernel under shaders/ (1-D, 256 invocations: the sorts, scans and
+// splatting); Vulkan promises only 128.
+inline constexpr uint32_t kMaxWorkgroupInvocations = 256;
+
 struct DeviceInfo {
   uint32_t index = 0;
   std::string name;
@@ -47,6 +51,7 @@ struct DeviceInfo {
   uint32_t max_push_constant_bytes = 0;
   std::array<uint32_t, 3> max_workgroup_count{};
   uint32_t max_workgroup_invocations = 0;
+  std::array<uint32_t, 3> max_workgroup_size{};
   bool has_compute_queue = false;
   uint32_t compute_queue_family = 0;
   bool timestamps = false;

@@ -9,6 +9,8 @@
 
 namespace e2egs::engine {
 
+static_assert(SUBGROUP_PROBE_MAX_WORKGROUP_SIZE == kMaxWorkgroupInvocations);
+
 std::vector<shared::SubgroupProbeRecord> probe_subgroups(PipelineCache& cache, uint32_t workgroup_size,
                                                          uint32_t workgroups) {
   const Context& context = cache.context();

@@ -5,7 +5,7 @@
 
 #include "common/shared.h"
 
-// The largest workgroup of any kernel (engine/context.cpp, kMaxWorkgroupInvocations).
+// The largest workgroup of any kernel (engine::kMaxWorkgroupInvocations).
 #define SUBGROUP_PROBE_MAX_WORKGROUP_SIZE 256
 #define SUBGROUP_PROBE_WORKGROUP_SIZE_CONSTANT_ID 0
 #define SUBGROUP_PROBE_BINDING_RECORDS 0
