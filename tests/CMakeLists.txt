@@ -36,6 +36,21 @@ foreach(tier IN ITEMS "3;CliRun.TinyRoomRegression"
     PROPERTIES ENVIRONMENT "${test_environment}" TIMEOUT 1500 COST ${cost})
 endforeach()
 
+# The GPU kernel suites again on lavapipe with 16 and 4 lanes a subgroup (LP_NATIVE_VECTOR_WIDTH
+# 512 and 128; 8 on this 256-bit machine): the scans, sorts, sums and the splatting VJP must not
+# depend on the subgroup size, and llvmpipe with 16 lanes forms subgroups as AVX-512 machines do
+# (engine/primitives/subgroup_probe.hpp). One process each (~25 s); other drivers ignore the variable.
+set(gpu_kernel_suites "AdamTest.*:DensificationStatsTest.*:DensifyTest.*:EdgeMapGpu*:EventLossGpu*:Replicas/*:Scenes/*")
+string(APPEND gpu_kernel_suites ":SimulatorTest.*:Sizes/*:SizesAndKeyBits/*:SubgroupProbeTest.*:PoseAdam.*:GpuTest.*")
+foreach(lanes IN ITEMS "16;512" "4;128")
+  list(GET lanes 0 count)
+  list(GET lanes 1 width)
+  add_test(NAME GpuKernels.SubgroupsOf${count}Lanes
+           COMMAND e2egs_tests "--gtest_filter=${gpu_kernel_suites}-GpuTest.Training*")
+  set_tests_properties(GpuKernels.SubgroupsOf${count}Lanes PROPERTIES
+                       ENVIRONMENT "${test_environment};LP_NATIVE_VECTOR_WIDTH=${width}" TIMEOUT 1500 COST 2)
+endforeach()
+
 # The CPU oracle timed on the workload of `e2egs bench splat` (the GPU/CPU ratio of the benchmark).
 add_executable(e2egs_reference_bench bench/reference_bench.cpp reference/splat_reference.cpp reference/loss_reference.cpp)
 target_include_directories(e2egs_reference_bench PRIVATE "${PROJECT_SOURCE_DIR}")

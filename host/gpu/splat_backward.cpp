@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 
 namespace e2egs::host {
@@ -54,7 +55,7 @@ std::array<engine::SpecConstant, 5> rasterize_constants(const engine::Context& c
   return {engine::SpecConstant{0, subgroups_of(context, tile_size, pixels)},
           engine::SpecConstant{1, kernel.sums == SubgroupSums::Butterfly ? uint32_t{SPLAT_SUBGROUP_SUMS_BUTTERFLY}
                                                                           : uint32_t{SPLAT_SUBGROUP_SUMS_PER_COMPONENT}},
-          engine::SpecConstant{2, pixels}, engine::SpecConstant{3, tile_size / pixels},
+          engine::SpecConstant{2, pixels}, engine::SpecConstant{3, tile_size * tile_size / pixels},
           engine::SpecConstant{SPLAT_TILE_CONSTANT_ID, tile_size}};
 }
 
@@ -66,13 +67,21 @@ std::array<engine::SpecConstant, 1> accumulation_constants(GradientAccumulation 
 
 }  // namespace
 
-uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel,
+uint32_t backward_pixels_per_invocation(const engine::DeviceInfo& device, const SplatBackwardKernel& kernel,
                                         uint32_t tile_size) {
-  const uint32_t p = kernel.pixels_per_invocation;
-  if (p == 0) return context.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? tile_size : 1u;
-  if (p > tile_size || (p & (p - 1)) != 0)
+  const uint32_t pixels = tile_size * tile_size;
+  const uint32_t lanes = std::max(1u, device.subgroup_size);
+  uint32_t p = kernel.pixels_per_invocation;
+  if (p == 0) {
+    p = device.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? std::clamp(pixels / lanes, 1u, tile_size) : 1u;
+  } else if (p > tile_size || (p & (p - 1)) != 0) {
     throw engine::EngineError(fmt::format("splat backward: {} pixels per invocation (a power of two up to the tile's {})",
                                           p, tile_size));
+  }
+  if ((pixels / p) % lanes != 0)
+    throw engine::EngineError(fmt::format("splat backward: {} pixels per invocation leave {} invocations a tile of {} px, "
+                                          "not whole subgroups of {} lanes on {}",
+                                          p, pixels / p, tile_size, lanes, device.name));
   return p;
 }
 

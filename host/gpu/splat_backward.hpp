@@ -39,12 +39,20 @@ struct SplatBackwardKernel {
   // cross-lane sum. 0: by device: the tile's edge on CPU devices (lavapipe runs a workgroup's
   // invocations as 8-wide vectors on one core, so fewer, longer invocations save the cross-lane
   // sums, the partials and the work at each barrier: with 16 px tiles a 2.5-2.7x faster backward
-  // than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads).
+  // than 1 at 346x260/20k), 1 elsewhere (a GPU wants the threads). The workgroup, TILE x TILE /
+  // this many invocations, must be whole subgroups: the sums shuffle across every lane, so on CPU
+  // devices the default is fewer pixels where a column a lane would leave part of one (llvmpipe on
+  // AVX-512 runs 16 lanes: 4 pixels each in 8 px tiles).
   uint32_t pixels_per_invocation = 0;
 };
-// For tiles of tile_size pixels (a splat_tile_size result).
-uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel,
+// For tiles of tile_size pixels (a splat_tile_size result) on `device`; throws EngineError for a
+// count that is not a power of two up to the tile's edge or leaves a partial subgroup.
+uint32_t backward_pixels_per_invocation(const engine::DeviceInfo& device, const SplatBackwardKernel& kernel,
                                         uint32_t tile_size);
+inline uint32_t backward_pixels_per_invocation(const engine::Context& context, const SplatBackwardKernel& kernel,
+                                               uint32_t tile_size) {
+  return backward_pixels_per_invocation(context.info(), kernel, tile_size);
+}
 
 // FloatAtomics where the device has them, CompareAndSwap otherwise.
 GradientAccumulation atomic_accumulation(const engine::Context& context);

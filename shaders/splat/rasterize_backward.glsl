@@ -23,12 +23,14 @@
 layout(constant_id = 0) const uint MAX_SUBGROUPS = 32;
 // SPLAT_SUBGROUP_SUMS_*: the butterfly where the subgroup has at least 8 lanes, unless forced off.
 layout(constant_id = 1) const uint SUBGROUP_SUMS = SPLAT_SUBGROUP_SUMS_BUTTERFLY;
-// Pixels per invocation, and the workgroup's rows (TILE / PIXELS; the host sets both):
-// invocation (x, y) owns the tile's pixels (x, y + q ROWS), q < PIXELS.
+// Pixels per invocation, and the invocations (TILE x TILE / PIXELS; the host sets both):
+// invocation i is (x, y) = (i % TILE, i / TILE) and owns the tile's pixels (x, y + q ROWS), q < PIXELS.
+// The workgroup is 1-D because drivers form subgroups along x: llvmpipe with 16 lanes runs each
+// row of an 8-wide 2-D workgroup as a subgroup of 8 active lanes, which the sums cannot survive.
 layout(constant_id = 2) const uint PIXELS = 1;
-layout(constant_id = 3) const uint ROWS = SPLAT_TILE_DEFAULT;
-layout(local_size_x_id = SPLAT_TILE_CONSTANT_ID, local_size_y_id = 3) in;
-const uint INVOCATIONS = TILE * ROWS;
+layout(constant_id = 3) const uint INVOCATIONS = SPLAT_TILE_DEFAULT * SPLAT_TILE_DEFAULT;
+layout(local_size_x_id = 3) in;
+const uint ROWS = INVOCATIONS / TILE;
 
 layout(std430, binding = SPLAT_RBWD_BINDING_PROJECTED) readonly buffer Projected { ProjectedGaussian projected[]; };
 layout(std430, binding = SPLAT_RBWD_BINDING_RANGES) readonly buffer Ranges { TileRange ranges[]; };
@@ -158,7 +160,8 @@ void accumulate(inout PixelState s, uint n, uint k, inout float grad[SPLAT_GRAD2
 }
 
 void main() {
-  const uvec2 first_pixel = gl_WorkGroupID.xy * TILE + gl_LocalInvocationID.xy;
+  const uvec2 local = uvec2(gl_LocalInvocationIndex % TILE, gl_LocalInvocationIndex / TILE);
+  const uvec2 first_pixel = gl_WorkGroupID.xy * TILE + local;
   const uint tile = gl_WorkGroupID.y * pc.camera.tiles_x + gl_WorkGroupID.x;
   const TileRange range = ranges[tile];
   PixelState px[PIXELS];

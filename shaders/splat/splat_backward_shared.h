@@ -37,8 +37,9 @@
 // Specialisation constants of rasterize_backward: 0 subgroups per workgroup, 1 the subgroup sums
 // below, 2 pixels per invocation (a power of two up to TILE: their shares of an entry's gradient add up in
 // registers before the subgroup sums, so a tile needs that many times fewer cross-lane sums and
-// partials, at that many times fewer invocations), 3 the workgroup's rows (TILE / pixels; a
-// workgroup size must be a constant of its own), SPLAT_TILE_CONSTANT_ID the tile (splat/tile.glsl).
+// partials, at that many times fewer invocations), 3 the workgroup's invocations (TILE x TILE /
+// pixels, 1-D, whole subgroups; a workgroup size must be a constant of its own),
+// SPLAT_TILE_CONSTANT_ID the tile (splat/tile.glsl).
 
 // How rasterize_backward sums an entry's 8 gradient components over a subgroup (spec constant 1):
 // one butterfly that leaves component c in lane c (needs >= 8 lanes), or one reduction per component.

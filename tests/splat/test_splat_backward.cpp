@@ -12,10 +12,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 namespace e2egs::testing {
 namespace {
@@ -182,6 +185,14 @@ TEST_P(SplatBackwardTest, MatchesTheDoublePrecisionReference) {
     EXPECT_GT(forward.stopped_early.sum(), 0) << "the hard scene should stop some pixels early";
   }
 
+  const uint32_t tile = host::splat_tile_size(context(), c.tile);
+  const uint32_t pixels = c.kernel.pixels_per_invocation;
+  if (pixels != 0 && tile * tile / pixels % context().info().subgroup_size != 0) {
+    EXPECT_THROW(SplatBackwardRun(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.kernel, c.tile),
+                 engine::EngineError);
+    GTEST_SKIP() << pixels << " pixels per invocation leave a partial subgroup of " << context().info().subgroup_size
+                 << " lanes in tiles of " << tile << " (refused, as checked)";
+  }
   SplatBackwardRun run(context(), pipelines(), camera, uint32_t(scene.size()), c.accumulation, c.kernel, c.tile);
   const GpuGradients got = run.run(to_gpu(scene), T_cw, float(background), upstream);
 
@@ -337,12 +348,51 @@ TEST_F(GpuTest, SplatBackwardGivesCulledAndNonFiniteGaussiansZeroGradients) {
 }
 
 // Pixels per invocation: 0 is the device's choice (the tile's edge on CPU devices such as
-// lavapipe, 1 on GPUs); anything but a power of two up to the tile's edge is refused by name.
+// lavapipe, fewer where that leaves a partial subgroup, 1 on GPUs); anything but a power of two up
+// to the tile's edge, or a count that leaves a partial subgroup, is refused by name.
+TEST(SplatBackwardLayout, PixelsPerInvocationLeaveWholeSubgroups) {
+  engine::DeviceInfo device;
+  device.name = "test device";
+  device.type = VK_PHYSICAL_DEVICE_TYPE_CPU;
+  const std::vector<std::array<uint32_t, 3>> cpu_defaults = {
+      // subgroup lanes, tile, pixels per invocation
+      {4, 8, 8}, {8, 8, 8}, {16, 8, 4}, {4, 16, 16}, {8, 16, 16}, {16, 16, 16}, {32, 16, 8}};
+  for (const auto& [lanes, tile, pixels] : cpu_defaults) {
+    device.subgroup_size = lanes;
+    EXPECT_EQ(host::backward_pixels_per_invocation(device, {}, tile), pixels) << lanes << " lanes, tiles of " << tile;
+  }
+  device.type = VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU;
+  for (const uint32_t lanes : {32u, 64u}) {
+    device.subgroup_size = lanes;
+    EXPECT_EQ(host::backward_pixels_per_invocation(device, {}, 8), 1u);
+    EXPECT_EQ(host::backward_pixels_per_invocation(device, {}, 16), 1u);
+  }
+  device.subgroup_size = 32;
+  EXPECT_EQ(host::backward_pixels_per_invocation(device, {{}, 2}, 8), 2u);  // 32 invocations
+  try {
+    host::backward_pixels_per_invocation(device, {{}, 8}, 8);
+    ADD_FAILURE() << "8 invocations accepted for subgroups of 32";
+  } catch (const engine::EngineError& e) {
+    EXPECT_EQ(std::string(e.what()), "splat backward: 8 pixels per invocation leave 8 invocations a tile of 8 px, not "
+                                     "whole subgroups of 32 lanes on test device");
+  }
+  device.subgroup_size = 128;  // no such device yet: even one pixel each leaves a partial subgroup
+  EXPECT_THROW(host::backward_pixels_per_invocation(device, {}, 8), engine::EngineError);
+}
+
 TEST_F(GpuTest, SplatBackwardPixelsPerInvocationAreChecked) {
   const bool cpu = context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  const uint32_t lanes = context().info().subgroup_size;
   for (uint32_t tile : {8u, 16u}) {
-    EXPECT_EQ(host::backward_pixels_per_invocation(context(), {}, tile), cpu ? tile : 1u);
-    for (uint32_t p = 1; p <= tile; p *= 2) EXPECT_EQ(host::backward_pixels_per_invocation(context(), {{}, p}, tile), p);
+    EXPECT_EQ(host::backward_pixels_per_invocation(context(), {}, tile),
+              cpu ? std::clamp(tile * tile / lanes, 1u, tile) : 1u);
+    for (uint32_t p = 1; p <= tile; p *= 2) {
+      if (tile * tile / p % lanes == 0) {
+        EXPECT_EQ(host::backward_pixels_per_invocation(context(), {{}, p}, tile), p);
+      } else {
+        EXPECT_THROW(host::backward_pixels_per_invocation(context(), {{}, p}, tile), engine::EngineError) << p;
+      }
+    }
     for (uint32_t p : {3u, 2 * tile}) {
       try {
         host::SplatBackward backward(context(), pipelines(), 16, tile, host::GradientAccumulation::EntrySlots, {{}, p});
