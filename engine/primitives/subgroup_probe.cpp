@@ -67,7 +67,7 @@ std::string subgroup_layout_error(std::span<const shared::SubgroupProbeRecord> r
 
 std::string subgroup_layout_failure(const DeviceInfo& info, uint32_t workgroup_size, const std::string& error) {
   return fmt::format(
-      "device {} ({}) cannot run the engine's kernels: in a workgroup of {} invocations {}; the scans, sorts "
+      "device {} ({}) cannot run the engine's kernels: in a workgroup of {} invocations, {}; the scans, sorts "
       "and gradient sums need subgroups of the reported {} lanes{}",
       info.index, info.name, workgroup_size, error, info.subgroup_size,
       info.subgroup_size_control ? ", which the pipelines require of the driver"

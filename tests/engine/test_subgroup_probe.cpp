@@ -76,7 +76,7 @@ TEST(SubgroupLayout, TheFailureNamesTheDeviceAndWhatItLacks) {
   info.subgroup_size = 32;
   const std::string error = engine::subgroup_layout_error(layout(256, 32, 16), 256, 32);
   EXPECT_EQ(engine::subgroup_layout_failure(info, 256, error),
-            "device 1 (Intel(R) Xe Graphics) cannot run the engine's kernels: in a workgroup of 256 invocations "
+            "device 1 (Intel(R) Xe Graphics) cannot run the engine's kernels: in a workgroup of 256 invocations, "
             "invocation 0 runs in a subgroup of 16 active lanes (by ballot; 16 by subgroupAdd) where gl_SubgroupSize "
             "is 32; the scans, sorts and gradient sums need subgroups of the reported 32 lanes (the device offers no "
             "VK_EXT_subgroup_size_control to require them)");

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <random>
 
 namespace e2egs::testing {
@@ -60,6 +62,28 @@ TEST(Cli, DevicesListsAUsableDevice) {
   EXPECT_EQ(devices.exit_code, 0) << devices.output;
   EXPECT_TRUE(has(devices.output, "usable (default)")) << devices.output;
   EXPECT_TRUE(has(devices.output, "float32 atom")) << devices.output;
+}
+
+// A device whose subgroups are narrower than it reports stops every command that builds a kernel
+// with one line naming the device and what it ran (engine/primitives/subgroup_probe.hpp), and
+// writes nothing. llvmpipe asked for 1024-bit vectors, twice its widest, reports 32 lanes and runs
+// 16 even when the pipeline requires 32 (Mesa 22.3, Debian 12's): the one such device to hand.
+TEST(Cli, ADeviceRunningNarrowerSubgroupsThanItReportsStopsWithItsName) {
+  const CliResult devices = run_cli("devices");
+  if (!has(devices.output, "llvmpipe")) GTEST_SKIP() << "needs llvmpipe (lavapipe):\n" << devices.output;
+  TempDir dir;
+  const auto out = dir.path() / "sim";
+  const CliResult r = run_shell(std::string("LP_NATIVE_VECTOR_WIDTH=1024 ") + E2EGS_BINARY + " simulate --scene " +
+                                E2EGS_SOURCE_DIR + "/assets/scenes/tiny_room.toml --set duration=0.05 --quiet --out " +
+                                out.string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(has(r.output, "e2egs: error: device 0 (llvmpipe (LLVM")) << r.output;
+  EXPECT_TRUE(has(r.output, "1024 bits)) cannot run the engine's kernels: in a workgroup of 256 invocations, "
+                            "invocation 0 runs in a subgroup of 16 active lanes (by ballot; 16 by subgroupAdd) where "
+                            "gl_SubgroupSize is 32"))
+      << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
