@@ -84,6 +84,12 @@ TEST(Cli, ADeviceRunningNarrowerSubgroupsThanItReportsStopsWithItsName) {
       << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
+
+  const CliResult listed = run_shell(std::string("LP_NATIVE_VECTOR_WIDTH=1024 ") + E2EGS_BINARY + " devices");
+  EXPECT_EQ(listed.exit_code, 0) << listed.output;
+  EXPECT_TRUE(has(listed.output, "unusable: device 0 (llvmpipe (LLVM")) << listed.output;
+  EXPECT_TRUE(has(listed.output, "runs in a subgroup of 16 active lanes")) << listed.output;
+  EXPECT_FALSE(has(listed.output, "usable (default)")) << listed.output;
 }
 
 TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
