@@ -66,6 +66,18 @@ VkDebugUtilsMessengerCreateInfoEXT messenger_info(ValidationLog* log) {
   return info;
 }
 
+// An extension's feature struct as the device fills it (its pNext left null).
+template <typename Features>
+Features extension_features(VkPhysicalDevice device, VkStructureType type) {
+  Features features{};
+  features.sType = type;
+  VkPhysicalDeviceFeatures2 chain{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  chain.pNext = &features;
+  vkGetPhysicalDeviceFeatures2(device, &chain);
+  features.pNext = nullptr;
+  return features;
+}
+
 DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   DeviceInfo info;
   info.index = index;
@@ -105,11 +117,8 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   info.shader_int64 = features.shaderInt64;
 
   if (has_device_extension(device, VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME)) {
-    VkPhysicalDeviceSubgroupSizeControlFeaturesEXT control{
-        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
-    VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    features2.pNext = &control;
-    vkGetPhysicalDeviceFeatures2(device, &features2);
+    const auto control = extension_features<VkPhysicalDeviceSubgroupSizeControlFeaturesEXT>(
+        device, VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT);
     VkPhysicalDeviceSubgroupSizeControlPropertiesEXT range{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES_EXT};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
@@ -128,11 +137,8 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   }
 
   if (has_device_extension(device, VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME)) {
-    VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomics{
-        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
-    VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    features2.pNext = &atomics;
-    vkGetPhysicalDeviceFeatures2(device, &features2);
+    const auto atomics = extension_features<VkPhysicalDeviceShaderAtomicFloatFeaturesEXT>(
+        device, VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT);
     info.float32_atomic_add_buffer = atomics.shaderBufferFloat32AtomicAdd;
     info.float32_atomic_add_shared = atomics.shaderSharedFloat32AtomicAdd;
   }
