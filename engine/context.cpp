@@ -78,6 +78,13 @@ Features extension_features(VkPhysicalDevice device, VkStructureType type) {
   return features;
 }
 
+// Puts an extension's feature struct at the head of the chain that device creation reads.
+template <typename Features>
+void chain_features(VkPhysicalDeviceFeatures2& chain, Features& features) {
+  features.pNext = chain.pNext;
+  chain.pNext = &features;
+}
+
 DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
   DeviceInfo info;
   info.index = index;
@@ -362,16 +369,14 @@ Context::Context(const ContextOptions& options)
     extensions.push_back(VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME);
     atomics.shaderBufferFloat32AtomicAdd = VK_TRUE;
     atomics.shaderSharedFloat32AtomicAdd = info_.float32_atomic_add_shared;
-    atomics.pNext = features.pNext;
-    features.pNext = &atomics;
+    chain_features(features, atomics);
   }
   VkPhysicalDeviceSubgroupSizeControlFeaturesEXT subgroup_control{
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
   if (info_.subgroup_size_control) {
     extensions.push_back(VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
     subgroup_control.subgroupSizeControl = VK_TRUE;
-    subgroup_control.pNext = features.pNext;
-    features.pNext = &subgroup_control;
+    chain_features(features, subgroup_control);
   }
 
   const float priority = 1.0f;
