@@ -32,7 +32,10 @@ std::string subgroup_layout_error(std::span<const shared::SubgroupProbeRecord> r
                                   uint32_t subgroup_size) {
   if (workgroup_size == 0 || records.size() % workgroup_size != 0)
     return fmt::format("{} records do not fill workgroups of {} invocations", records.size(), workgroup_size);
+  if (subgroup_size == 0) return "no subgroup size to compare against";
   const uint32_t expected_subgroups = (workgroup_size + subgroup_size - 1) / subgroup_size;
+  // The last subgroup of a workgroup that is not a multiple of the size runs the remainder.
+  const uint32_t remainder = workgroup_size % subgroup_size;
   for (size_t begin = 0; begin < records.size(); begin += workgroup_size) {
     std::vector<bool> seen(size_t{expected_subgroups} * subgroup_size, false);
     for (size_t i = begin; i < begin + workgroup_size; ++i) {
@@ -41,8 +44,6 @@ std::string subgroup_layout_error(std::span<const shared::SubgroupProbeRecord> r
       if (r.subgroup_size != subgroup_size)
         return fmt::format("invocation {} sees gl_SubgroupSize {} where {} was expected", local, r.subgroup_size,
                            subgroup_size);
-      // The last subgroup of a workgroup that is not a multiple of the size runs the remainder.
-      const uint32_t remainder = workgroup_size % subgroup_size;
       const bool last = r.subgroup_id + 1 == expected_subgroups;
       const uint32_t lanes = last && remainder != 0 ? remainder : subgroup_size;
       if (r.ballot_lanes != lanes || r.added_lanes != lanes)

@@ -50,7 +50,7 @@ std::optional<KernelLayout> read_layout(std::span<const uint32_t> words) {
     if (opcode == kOpCapability && count == 2)
       layout.uses_subgroups |= op[1] >= kCapabilityGroupNonUniformFirst && op[1] <= kCapabilityGroupNonUniformLast;
     if ((opcode == kOpConstant || opcode == kOpSpecConstant) && count == 4) constants[op[2]] = op[3];
-    if (opcode == kOpSpecConstant && count == 4) spec_ids.insert(op[2]);
+    if (opcode == kOpDecorate && count == 4 && op[2] == kDecorationSpecId) spec_ids.insert(op[1]);
     if ((opcode == kOpConstantComposite || opcode == kOpSpecConstantComposite) && count == 6)
       composites[op[2]] = {op[3], op[4], op[5]};
     if (opcode == kOpDecorate && count >= 4 && op[2] == kDecorationBuiltIn && op[3] == kBuiltInWorkgroupSize)

@@ -67,6 +67,7 @@ TEST(SubgroupLayout, EachInconsistencyIsNamed) {
             "two invocations share gl_SubgroupID 0 and gl_SubgroupInvocationID 0");
   EXPECT_EQ(engine::subgroup_layout_error(layout(64, 16, 16), 256, 16),
             "64 records do not fill workgroups of 256 invocations");
+  EXPECT_EQ(engine::subgroup_layout_error(layout(64, 16, 16), 64, 0), "no subgroup size to compare against");
 }
 
 TEST(SubgroupLayout, TheFailureNamesTheDeviceAndWhatItLacks) {
