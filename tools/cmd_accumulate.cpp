@@ -67,7 +67,8 @@ void register_accumulate(CLI::App& app) {
       "Accumulate the events of [t0, t1) into an event map E = C * sum(polarity) per pixel.\n"
       "PNG output: diverging colour map (red positive, blue negative) normalised to the 99th\n"
       "percentile of |E|. EXR output: the raw float values of E, one channel.");
-  add_event_window_options(*command, options->window, "--events");
+  // --events was this command's only name before the others took --data; both work.
+  add_event_window_options(*command, options->window, "--data,--events");
   command->add_option("--out", options->out, "Output image: .png or .exr")->required();
   command->add_option("--contrast", options->contrast, "Contrast threshold C")
       ->capture_default_str()

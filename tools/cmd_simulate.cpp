@@ -72,7 +72,7 @@ void run_simulate(const SimulateOptions& o) {
                                        o.format, context.info().name);
   for (const auto& [k, v] : overrides) provenance += fmt::format("set {}={}\n", k, v);
   host::sim::write_dataset(o.out, simulator, events,
-                           {o.format == "h5" ? host::sim::EventFileFormat::H5 : host::sim::EventFileFormat::Ecd,
+                           {o.format != "ecd" ? host::sim::EventFileFormat::H5 : host::sim::EventFileFormat::Ecd,
                             o.force, o.scene, provenance});
   fmt::print("wrote {}: {} events over {} s ({}x{}), {} samples (at most {:.2f} px of image motion apart), "
              "{:.2f} s simulating ({:.2f} M events/s, {:.0f} samples/s) on {}\n",
@@ -93,7 +93,11 @@ void register_simulate(CLI::App& app) {
   command->add_option("--scene", o->scene, "Scene file (assets/scenes/*.toml)")->required()->check(CLI::ExistingFile);
   command->add_option("--out", o->out, "Output folder")->required();
   command->add_option("--seed", o->seed, "Override the scene's seed (thresholds, noise)");
-  command->add_option("--format", o->format, "Event file format")->check(CLI::IsMember({"ecd", "h5"}))->capture_default_str();
+  // tum-vie, the name the reading commands' --format gives this layout, is taken for h5.
+  command
+      ->add_option("--format", o->format, "Event file format: ecd (events.txt) or h5 (TUM-VIE layout; also tum-vie)")
+      ->check(CLI::IsMember({"ecd", "h5", "tum-vie"}))
+      ->capture_default_str();
   command->add_option("--set", o->sets, "Override a scene key, e.g. --set sensor.shot_noise_rate=5 (repeatable)");
   command->add_flag("--force", o->force, "Replace an existing output folder");
   command->add_flag("--quiet", o->quiet, "No progress line");

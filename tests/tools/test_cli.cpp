@@ -98,7 +98,7 @@ TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
   const float contrast = 0.25f;
   const Sample s = write_sample(dir, t0, t1);
   const auto out = dir / "map.exr";
-  const CliResult r = run_cli("accumulate --validation --events " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
+  const CliResult r = run_cli("accumulate --validation --data " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
                     " --width 20 --height 10 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(has(r.output, "vulkan ")) << "validation messages:\n" << r.output;
@@ -118,6 +118,7 @@ TEST(Cli, AccumulatePngAndSensorSizeFromFrames) {
   host::write_image(dir / "seq/images/0.png", s.width, s.height, 1, frame);
   dir.write("seq/images.txt", "0.0 images/0.png\n");
   const auto out = dir / "map.png";
+  // --events, the old name of --data, still works.
   const CliResult r = run_cli("accumulate --events " + (dir / "seq").string() + " --t0 0 --t1 1 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const host::Image image = host::read_image(out);
@@ -138,17 +139,17 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
   const std::vector<Case> cases = {
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + out.string() + " --bogus", "--bogus"},
       {"frobnicate", "unknown command 'frobnicate'"},
-      {"accumulate --events " + (dir / "missing.txt").string() + " --t0 0 --t1 1 --out " + out.string(), "missing.txt"},
+      {"accumulate --data " + (dir / "missing.txt").string() + " --t0 0 --t1 1 --out " + out.string(), "missing.txt"},
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "no/such/dir/out.exr").string(), "does not exist"},
       {"accumulate" + ev + " --t0 50 --t1 60 --out " + out.string(), "no events in [50, 60)"},
       {"accumulate" + ev + " --t0 1 --t1 0.5 --out " + out.string(), "must be greater"},
       {"accumulate" + ev + " --t0 0 --t1 1 --device 7 --out " + out.string(), "device index 7 out of range"},
       {"accumulate" + ev + " --t0 0 --t1 1 --device no-such-gpu --out " + out.string(), "no-such-gpu"},
-      {"accumulate --events " + bad.string() + " --width 20 --height 10 --t0 0 --t1 1 --out " + out.string(),
+      {"accumulate --data " + bad.string() + " --width 20 --height 10 --t0 0 --t1 1 --out " + out.string(),
        "events.txt:3:"},
-      {"accumulate --events " + s.events.string() + " --width 5 --height 5 --t0 0 --t1 1 --out " + out.string(),
+      {"accumulate --data " + s.events.string() + " --width 5 --height 5 --t0 0 --t1 1 --out " + out.string(),
        "outside the 5x5 sensor"},
-      {"accumulate --events " + s.events.string() + " --t0 0 --t1 1 --out " + out.string(), "sensor size unknown"},
+      {"accumulate --data " + s.events.string() + " --t0 0 --t1 1 --out " + out.string(), "sensor size unknown"},
       {"accumulate" + ev + " --t0 0 --t1 1 --out " + (dir / "out.xyz").string(), "no image format"},
       {"accumulate" + ev + " --t0 0 --t1 1 --contrast -1 --out " + out.string(), "--contrast"},
       // An infinite C made a map of infinities and NaN (wrote it, exit 0).
@@ -167,7 +168,7 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
       {"edges --data " + s.events.string() + " --width 20 --height 10 --t0 0 --t1 1 --angle-threshold 0 --out " +
            out.string(),
        "--angle-threshold: '0' is not a number in (0, 180]"},
-      {"accumulate --events " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
+      {"accumulate --data " + s.events.string() + " --width 0 --height 10 --t0 0 --t1 1 --out " + out.string(),
        "--width: '0' is not a positive number"},
       {"depth --data " + s.events.string() + " --t0 0 --t1 1 --trajectory " + s.events.string() +
            " --depth-min 0 --out " + out.string(),
@@ -207,7 +208,7 @@ TEST(CliSimulate, WritesBothFormatsAndAccumulateReadsThem) {
                              "frames/frame_000000.png", "depth/depth_000000.exr"})
       EXPECT_TRUE(std::filesystem::exists(out / name)) << format << ": " << name;
     EXPECT_TRUE(std::filesystem::exists(out / (format == "ecd" ? "events.txt" : "tiny_room-events_left.h5")));
-    const CliResult a = run_cli("accumulate --events " + out.string() + " --t0 0.02 --t1 0.1 --out " +
+    const CliResult a = run_cli("accumulate --data " + out.string() + " --t0 0.02 --t1 0.1 --out " +
                          (dir / (format + ".exr")).string());
     EXPECT_EQ(a.exit_code, 0) << a.output;
     EXPECT_TRUE(has(a.output, format == "ecd" ? "(ecd)" : "(tum-vie)")) << a.output;
@@ -219,6 +220,14 @@ TEST(CliSimulate, WritesBothFormatsAndAccumulateReadsThem) {
   size_t differing = 0;
   for (size_t i = 0; i < ecd.size(); ++i) differing += ecd[i] != h5[i];
   EXPECT_LE(differing, ecd.size() / 200) << differing << " of " << ecd.size() << " pixels differ";
+
+  // The reading commands call this layout tum-vie; simulate takes that name for h5.
+  const auto alias = dir / "tum-vie";
+  const CliResult r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + alias.string() +
+                              " --format tum-vie --set duration=0.03 --set render.supersample=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(alias / "tiny_room-events_left.h5"));
+  EXPECT_FALSE(std::filesystem::exists(alias / "events.txt"));
 }
 
 TEST(CliSimulate, RefusesToOverwriteAndReportsSceneErrors) {
