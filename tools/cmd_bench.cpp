@@ -80,6 +80,14 @@ void bench_primitives(const BenchOptions& o) {
                   b.barrier();
                   sort.record(b, output, values, n, bits, sort_scratch);
                 }));
+      // Up to the limit record() sorts in one workgroup; the tiled dispatches beside it.
+      if (n <= sort.small_sort_limit() && n > 1)
+        print_row(fmt::format("radix sort {}-bit key+value, tiled", bits), n,
+                  time_batches(context, o.repeats, [&](engine::CommandBatch& b) {
+                    b.copy(input, output);
+                    b.barrier();
+                    sort.record_tiled(b, output, values, n, bits, sort_scratch);
+                  }));
     }
   }
 }

@@ -3,6 +3,7 @@
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
+#include "engine/profiler.hpp"
 #include "host/camera/calibration_io.hpp"
 #include "host/camera/undistortion.hpp"
 #include "host/events/dataset.hpp"
@@ -220,6 +221,8 @@ int run(const RunOptions& o) {
   if (config.init.groundtruth_depth && !data.depth_list.empty()) reconstruction.set_groundtruth_depth(read_first_depth(data));
   prepare_output(o.out, o.force);
   reconstruction.set_dump_folder(o.out / "dumps");
+  engine::Profiler profiler;
+  if (o.device.profile) reconstruction.set_profiler(&profiler);
 
   std::ofstream log(o.out / "log.txt");
   auto note = [&](const std::string& line) {
@@ -295,6 +298,13 @@ int run(const RunOptions& o) {
   if (status == 0) {
     const std::string metrics = host::pipeline::write_evaluation(o.out, reconstruction, config, run_context);
     fmt::print("{}\n", metrics);
+  }
+  if (o.device.profile) {
+    // To stderr and the log: stdout holds metrics.json for whoever reads it.
+    const std::string report = fmt::format("GPU time of the stages' iterations ({:.1f} s of wall time in all):\n{}",
+                                           run_context.wall_seconds, profiler.report());
+    note(report);
+    std::fprintf(stderr, "%s", report.c_str());
   }
   note(fmt::format("{} after {:.1f} s; outputs in {}", run_context.status, run_context.wall_seconds, o.out.string()));
   if (run_context.status == "interrupted")

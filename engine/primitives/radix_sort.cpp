@@ -21,15 +21,40 @@ RadixSort::Scratch::Scratch(const Context& context, uint32_t max_count)
 RadixSort::RadixSort(PipelineCache& cache)
     : scan_(cache),
       histogram_(cache.get({"primitives/radix_histogram", 2, sizeof(shared::RadixPush)})),
-      scatter_(cache.get({"primitives/radix_scatter", 5, sizeof(shared::RadixPush)})) {}
+      scatter_(cache.get({"primitives/radix_scatter", 5, sizeof(shared::RadixPush)})),
+      small_(cache.get({"primitives/radix_sort_small", 4, sizeof(shared::RadixSmallPush)})),
+      small_limit_(cache.context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? RADIX_SMALL_MAX_ELEMENTS
+                                                                                : RADIX_TILE_ELEMENTS) {}
 
 uint32_t RadixSort::passes(uint32_t key_bits) { return (key_bits + RADIX_DIGIT_BITS - 1) / RADIX_DIGIT_BITS; }
+static_assert(RADIX_SMALL_MAX_ELEMENTS <= 65535, "radix_sort_small packs its digit counts in 16 bits");
 
-void RadixSort::record(CommandBatch& batch, const BufferRange& keys, const BufferRange& values, uint32_t count,
-                       uint32_t key_bits, Scratch& scratch) const {
+namespace {
+void check_sort(uint32_t count, uint32_t key_bits, const RadixSort::Scratch& scratch) {
   if (key_bits == 0 || key_bits > 32) throw EngineError(fmt::format("radix sort key bits {} not in 1..32", key_bits));
   if (count > scratch.capacity())
     throw EngineError(fmt::format("radix sort of {} pairs with scratch for {}", count, scratch.capacity()));
+}
+}  // namespace
+
+void RadixSort::record(CommandBatch& batch, const BufferRange& keys, const BufferRange& values, uint32_t count,
+                       uint32_t key_bits, Scratch& scratch) const {
+  check_sort(count, key_bits, scratch);
+  if (count <= 1) return;
+  if (count > small_sort_limit()) {
+    record_tiled(batch, keys, values, count, key_bits, scratch);
+    return;
+  }
+  const VkDeviceSize bytes = VkDeviceSize{count} * sizeof(uint32_t);
+  const shared::RadixSmallPush push{count, key_bits, passes(key_bits)};
+  batch.dispatch(small_, {keys, values, BufferRange(scratch.keys_, 0, bytes), BufferRange(scratch.values_, 0, bytes)},
+                 push, Groups{1, 1, 1});
+  batch.barrier();
+}
+
+void RadixSort::record_tiled(CommandBatch& batch, const BufferRange& keys, const BufferRange& values, uint32_t count,
+                             uint32_t key_bits, Scratch& scratch) const {
+  check_sort(count, key_bits, scratch);
   if (count <= 1) return;
 
   const uint32_t tiles = tiles_for(count);

@@ -39,7 +39,8 @@ void WindowMaps::make_resident(double t0, double t1) {
 }
 
 std::vector<TrainingWindow> WindowMaps::accumulate(std::span<const SampledWindow> windows,
-                                                   std::span<const engine::BufferRange> edges) {
+                                                   std::span<const engine::BufferRange> edges,
+                                                   engine::Profiler* profiler) {
   if (windows.size() > buffers_.capacity)
     throw std::invalid_argument(fmt::format("{} windows, capacity {}", windows.size(), buffers_.capacity));
   std::vector<IndexWindow> local;
@@ -49,7 +50,7 @@ std::vector<TrainingWindow> WindowMaps::accumulate(std::span<const SampledWindow
     local.push_back({static_cast<uint32_t>(w.events.begin - resident_first_),
                      static_cast<uint32_t>(w.events.end - resident_first_)});
   }
-  engine::CommandBatch batch(context_);
+  engine::CommandBatch batch(context_, profiler);
   accumulator_.record(batch, *resident_, local, contrast_, buffers_);
   batch.barrier();
   batch.submit_and_wait();
@@ -74,7 +75,7 @@ ChunkEdgeMaps::ChunkEdgeMaps(const engine::Context& context, engine::PipelineCac
       kernels_(cache),
       buffers_(context, events.sensor, params) {}
 
-const ChunkEdgeMaps::Entry& ChunkEdgeMaps::get(size_t index, double t0, double t1) {
+const ChunkEdgeMaps::Entry& ChunkEdgeMaps::get(size_t index, double t0, double t1, engine::Profiler* profiler) {
   auto it = entries_.find(index);
   if (it != entries_.end() && it->second.device) return it->second;
   Entry& entry = entries_[index];
@@ -94,13 +95,13 @@ const ChunkEdgeMaps::Entry& ChunkEdgeMaps::get(size_t index, double t0, double t
         slices.push_back({static_cast<uint32_t>(s0 - first), static_cast<uint32_t>(s1 - first)});
       }
       EventMapBuffers maps(context_, size, T);
-      engine::CommandBatch batch(context_);
+      engine::CommandBatch batch(context_, profiler);
       accumulator_.record(batch, device, slices, contrast_, maps);
       batch.barrier();
       batch.submit_and_wait();
       try {
         const EdgeMapResult result =
-            kernels_.compute(engine::BufferRange(maps.maps, 0, VkDeviceSize{T} * maps.pixels() * 4), buffers_);
+            kernels_.compute(engine::BufferRange(maps.maps, 0, VkDeviceSize{T} * maps.pixels() * 4), buffers_, profiler);
         entry.map = result.map;
         entry.valid = result.edge_patches > 0;
         if (!entry.valid) entry.problem = "no edge patch";

@@ -30,7 +30,8 @@ class WindowMaps {
   // Accumulates the maps of `windows` (indices into the whole stream, inside the resident span)
   // in one submit; the returned TrainingWindows point at them, with edges[k] as their edge maps.
   std::vector<TrainingWindow> accumulate(std::span<const SampledWindow> windows,
-                                         std::span<const engine::BufferRange> edges);
+                                         std::span<const engine::BufferRange> edges,
+                                         engine::Profiler* profiler = nullptr);
   // The map of window k of the last accumulate (width * height floats).
   std::vector<float> download_map(uint32_t k) const;
 
@@ -58,7 +59,7 @@ class ChunkEdgeMaps {
     engine::Buffer device;
   };
   // The edge map of [t0, t1) for chunk `index` (computed once).
-  const Entry& get(size_t index, double t0, double t1);
+  const Entry& get(size_t index, double t0, double t1, engine::Profiler* profiler = nullptr);
   // Frees device copies of chunks outside [first, last].
   void keep_only(size_t first, size_t last);
 

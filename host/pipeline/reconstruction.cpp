@@ -139,6 +139,7 @@ struct Reconstruction::State {
   void check_explosion(double loss, const StageSpec& spec, uint32_t iteration);
   void dump(const SampledWindow& window, size_t chunk, const std::vector<float>& edge_map);
   std::filesystem::path dump_folder;
+  engine::Profiler* profiler = nullptr;  // GPU time per pass of the training loop, when set
 
   const engine::Context& context;
   Config config;
@@ -289,7 +290,7 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
 
   std::vector<shared::GaussianParams> gaussians;
   if (config.init.mode == InitMode::Edge) {
-    const auto& entry = edges.get(0, boundaries[0], boundaries[1]);
+    const auto& entry = edges.get(0, boundaries[0], boundaries[1], profiler);
     if (!entry.valid) warn_(fmt::format("chunk 0 gave no edge map ({}): the initialisation is random", entry.problem));
     const PinholeIntrinsics intrinsics{camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height};
     const GaussianInit init = edge_guided_init(entry.map, intrinsics, Eigen::Isometry3d::Identity(),
@@ -439,7 +440,7 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
 
   // Where the scene is thin: alpha below the threshold, edge pixels of the chunk first.
   const ScalarMap* edge_map = nullptr;
-  if (config.init.mode == InitMode::Edge || edge_weighted()) edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]).map;
+  if (config.init.mode == InitMode::Edge || edge_weighted()) edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1], profiler).map;
   std::vector<std::pair<double, uint32_t>> candidates;  // (priority, pixel)
   DepthImage covered{camera.width, camera.height, std::vector<float>(view.alpha.size(), 0.0f)};  // 0: not covered
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -611,7 +612,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
             std::max<size_t>(spec.first_chunk,
                              static_cast<size_t>(std::upper_bound(boundaries.begin(), boundaries.end(), mid) -
                                                  boundaries.begin()) - 1));
-        edge_ranges.push_back(engine::BufferRange(edges.get(chunk, boundaries[chunk], boundaries[chunk + 1]).device));
+        edge_ranges.push_back(
+            engine::BufferRange(edges.get(chunk, boundaries[chunk], boundaries[chunk + 1], profiler).device));
       } else {
         edge_ranges.push_back(engine::BufferRange(zero_edges));
       }
@@ -623,8 +625,8 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     if (smoothing)
       settings.pose_priors = smoothness_priors(trajectory, settings.first_knot, settings.last_knot, smoothing_precision,
                                                config.mapping.smoothing_cross_stiffness, smoothing_reach);
-    const auto batch = windows.accumulate(sampled, edge_ranges);
-    const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings);
+    const auto batch = windows.accumulate(sampled, edge_ranges, profiler);
+    const TrainingStepReport report = trainer.step(batch, trajectory, pose_adam, settings, profiler);
     last_window_index = static_cast<uint32_t>(sampled.size() - 1);
     if (!report.finite) {
       restore();
@@ -659,7 +661,7 @@ void Reconstruction::State::run_stage(const StageSpec& spec) {
     if (spec.gaussians) {
       const uint32_t done = spec.schedule_offset + it + 1;
       if (config.densify.every > 0 && done % config.densify.every == 0 && done <= config.densify.until)
-        trainer.densify(densify, config.run.seed);
+        trainer.densify(densify, config.run.seed, profiler);
       if (config.densify.opacity_reset_every > 0 && trainer.gaussian_steps() % config.densify.opacity_reset_every == 0)
         trainer.reset_opacity(0.01f);
     }
@@ -784,6 +786,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
 }
 
 void Reconstruction::set_dump_folder(const std::filesystem::path& folder) { state_->dump_folder = folder; }
+void Reconstruction::set_profiler(engine::Profiler* profiler) { state_->profiler = profiler; }
 void Reconstruction::set_groundtruth_depth(DepthImage depth) { state_->groundtruth_depth = std::move(depth); }
 
 const KnotTrajectory& Reconstruction::trajectory() const { return state_->trajectory; }

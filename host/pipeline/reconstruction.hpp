@@ -14,6 +14,7 @@
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"
+#include "engine/profiler.hpp"
 #include "host/events/event_stream.hpp"
 #include "host/geometry/knot_trajectory.hpp"
 #include "host/geometry/trajectory.hpp"
@@ -88,6 +89,9 @@ class Reconstruction {
   // With run.dump_every > 0: every that many iterations, images of the iteration's last window
   // go to this folder (created on first use): iter_NNNNNN_{render,events,synthesised,edges,error}.png.
   void set_dump_folder(const std::filesystem::path& folder);
+  // GPU time of every pass of the stages' iterations (event maps, edge maps, splatting and its
+  // VJP, loss, optimiser, densification) goes to `profiler` (not owned; nullptr: none).
+  void set_profiler(engine::Profiler* profiler);
   // The ground-truth depth of the first view, used only when the diagnostic init.groundtruth_depth
   // asks for it (before run()).
   void set_groundtruth_depth(DepthImage depth);

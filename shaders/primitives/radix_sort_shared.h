@@ -13,6 +13,14 @@
 #define RADIX_DIGIT_BITS 4
 #define RADIX_BINS 16
 
+// radix_sort_small: every pass of a sort in one workgroup, for counts where the three dispatches
+// a pass of the tiled sort takes cost more than the sorting (a few thousand Gaussians' depths: 8
+// passes, 32 dispatches). Its digit counts are packed 16 bits each, so it takes at most 65535.
+#define RADIX_SMALL_MAX_ELEMENTS 16384
+#define RADIX_SMALL_BINDING_KEYS 0
+#define RADIX_SMALL_BINDING_VALUES 1
+#define RADIX_SMALL_BINDING_KEYS_SCRATCH 2
+#define RADIX_SMALL_BINDING_VALUES_SCRATCH 3
 // radix_histogram
 #define RADIX_HIST_BINDING_KEYS 0
 #define RADIX_HIST_BINDING_HISTOGRAM 1
@@ -33,5 +41,15 @@ struct RadixPush {
 SHARED_END
 SHARED_CHECK_SIZE(RadixPush, 16);
 SHARED_CHECK_OFFSET(RadixPush, shift, 8);
+
+SHARED_BEGIN
+struct RadixSmallPush {
+  uint count;       // pairs to sort, at most RADIX_SMALL_MAX_ELEMENTS
+  uint key_bits;    // 1..32
+  uint pass_count;  // ceil(key_bits / RADIX_DIGIT_BITS)
+};
+SHARED_END
+SHARED_CHECK_SIZE(RadixSmallPush, 12);
+SHARED_CHECK_OFFSET(RadixSmallPush, pass_count, 8);
 
 #endif

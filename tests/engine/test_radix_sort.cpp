@@ -26,25 +26,45 @@ Pairs reference_sort(const std::vector<uint32_t>& keys, const std::vector<uint32
   return out;
 }
 
+enum class SortPath { Auto, Tiled };
+
+// Sorts the first n elements of buffers that hold kGuard more, which must come back untouched.
+constexpr uint32_t kGuard = 7;
+constexpr uint32_t kGuardValue = 0xDEADBEEFu;
+
 Pairs gpu_sort(engine::Context& context, engine::PipelineCache& pipelines, const std::vector<uint32_t>& keys,
-               const std::vector<uint32_t>& values, uint32_t bits) {
+               const std::vector<uint32_t>& values, uint32_t bits, SortPath path = SortPath::Auto) {
   const uint32_t n = static_cast<uint32_t>(keys.size());
   engine::RadixSort sort(pipelines);
   engine::RadixSort::Scratch scratch(context, n);
-  engine::Buffer k = engine::device_buffer<uint32_t>(context, n, "sort test keys");
-  engine::Buffer v = engine::device_buffer<uint32_t>(context, n, "sort test values");
-  engine::upload(context, k, keys);
-  engine::upload(context, v, values);
+  engine::Buffer k = engine::device_buffer<uint32_t>(context, n + kGuard, "sort test keys");
+  engine::Buffer v = engine::device_buffer<uint32_t>(context, n + kGuard, "sort test values");
+  std::vector<uint32_t> guarded_keys = keys, guarded_values = values;
+  guarded_keys.resize(n + kGuard, kGuardValue);
+  guarded_values.resize(n + kGuard, kGuardValue);
+  engine::upload(context, k, guarded_keys);
+  engine::upload(context, v, guarded_values);
   engine::CommandBatch batch(context);
-  sort.record(batch, k, v, n, bits, scratch);
+  if (path == SortPath::Tiled)
+    sort.record_tiled(batch, k, v, n, bits, scratch);
+  else
+    sort.record(batch, k, v, n, bits, scratch);
   batch.submit_and_wait();
-  return {engine::download<uint32_t>(context, k, n), engine::download<uint32_t>(context, v, n)};
+  Pairs out{engine::download<uint32_t>(context, k, n + kGuard), engine::download<uint32_t>(context, v, n + kGuard)};
+  for (uint32_t i = n; i < n + kGuard; ++i) {
+    EXPECT_EQ(out.keys[i], kGuardValue) << "key past the end, index " << i;
+    EXPECT_EQ(out.values[i], kGuardValue) << "value past the end, index " << i;
+  }
+  out.keys.resize(n);
+  out.values.resize(n);
+  return out;
 }
 
-class RadixSortTest : public GpuTest, public ::testing::WithParamInterface<std::tuple<uint32_t, uint32_t>> {};
+class RadixSortTest : public GpuTest,
+                      public ::testing::WithParamInterface<std::tuple<uint32_t, uint32_t, SortPath>> {};
 
 TEST_P(RadixSortTest, StableAndEqualToStdStableSort) {
-  const auto [n, bits] = GetParam();
+  const auto [n, bits, path] = GetParam();
   // Few distinct keys in the sorted bits, so that stability is exercised; bits above `bits` are
   // random and must travel with their key untouched.
   auto keys = random_u32(n, n * 31 + bits);
@@ -54,14 +74,27 @@ TEST_P(RadixSortTest, StableAndEqualToStdStableSort) {
   std::vector<uint32_t> values(n);
   std::iota(values.begin(), values.end(), 0u);
   const Pairs expected = reference_sort(keys, values, bits);
-  const Pairs actual = gpu_sort(context(), pipelines(), keys, values, bits);
+  const Pairs actual = gpu_sort(context(), pipelines(), keys, values, bits, path);
   EXPECT_EQ(actual.keys, expected.keys);
   EXPECT_EQ(actual.values, expected.values);
 }
 
+// record() sorts up to RadixSort::small_sort_limit() pairs (16384 on CPU devices, 2048 elsewhere)
+// in one workgroup and more over tiles; record_tiled() always over tiles.
 INSTANTIATE_TEST_SUITE_P(SizesAndKeyBits, RadixSortTest,
-                         ::testing::Combine(::testing::Values(2u, 100u, 2047u, 2048u, 2049u, 50001u, 1u << 20),
-                                            ::testing::Values(1u, 4u, 13u, 16u, 32u)));
+                         ::testing::Combine(::testing::Values(2u, 100u, 2047u, 2048u, 2049u, 5000u, 16384u, 16385u,
+                                                              50001u, 1u << 20),
+                                            ::testing::Values(1u, 4u, 13u, 16u, 32u),
+                                            ::testing::Values(SortPath::Auto)));
+INSTANTIATE_TEST_SUITE_P(TiledPathSizesAndKeyBits, RadixSortTest,
+                         ::testing::Combine(::testing::Values(2u, 2049u, 5000u, 16384u),
+                                            ::testing::Values(1u, 4u, 13u, 32u),
+                                            ::testing::Values(SortPath::Tiled)));
+
+TEST_F(GpuTest, RadixSortTestSizesStraddleTheSmallSortLimit) {
+  const engine::RadixSort sort(pipelines());
+  EXPECT_EQ(sort.small_sort_limit(), context().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16384u : 2048u);
+}
 
 TEST_F(GpuTest, RadixSortSixteenMillionPairs) {
   const uint32_t n = 16u << 20;
