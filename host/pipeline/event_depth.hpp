@@ -34,6 +34,8 @@ struct EventDepthSettings {
   uint32_t fill_radius = 0;
   uint32_t event_stride = 1;   // every this many-th event votes (a cheaper sweep for a search)
   bool depth_map = true;       // false: votes and focus only (a motion search needs no depth)
+  // Threads that share out the planes (0: one per core, at most 8); the result does not depend on it.
+  uint32_t threads = 0;
 };
 
 struct EventDepthResult {

@@ -127,6 +127,27 @@ TEST(EventDepth, FindsTheDepthOfPointsSeenWithParallax) {
   EXPECT_GT(r.focus, sweep(scene, 0.0, rotation).focus) << "the right poses focus the rays better than a pan";
 }
 
+// The planes are shared out among threads; each plane's votes arrive in event order whatever the
+// count, so the sweep is the same to the bit on 1, 2, 3 or 8 threads (and more than the planes).
+TEST(EventDepth, TheSameOnAnyNumberOfThreads) {
+  const double baseline = 0.3, rotation = 2.0;
+  const Scene scene = make_scene(baseline, rotation, 3);
+  EventDepthSettings one;
+  one.threads = 1;
+  const EventDepthResult reference = sweep(scene, baseline, rotation, one);
+  ASSERT_GT(reference.pixels_kept, 0u);
+  for (uint32_t threads : {2u, 3u, 8u, 200u}) {
+    EventDepthSettings settings;
+    settings.threads = threads;
+    const EventDepthResult r = sweep(scene, baseline, rotation, settings);
+    EXPECT_EQ(r.focus, reference.focus) << threads << " threads";
+    EXPECT_EQ(r.votes, reference.votes) << threads << " threads";
+    EXPECT_EQ(r.depth.depth, reference.depth.depth) << threads << " threads";
+    EXPECT_EQ(r.events_used, reference.events_used) << threads << " threads";
+    EXPECT_EQ(r.pixels_kept, reference.pixels_kept) << threads << " threads";
+  }
+}
+
 TEST(EventDepth, FillLendsTheKeptDepthsToTheirNeighbours) {
   const double baseline = 0.3, rotation = 2.0;
   const Scene scene = make_scene(baseline, rotation, 3);
