@@ -133,7 +133,7 @@ void register_bench(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::Range(1u, 100'000'000u));
   p->add_option("--repeats", primitives->repeats, "Timed runs per row")->capture_default_str()->check(CLI::Range(1, 1000));
-  add_device_options(*p, primitives->device);
+  add_device_options(*p, primitives->device, ProfileFlag::Always);
   p->callback([primitives] { bench_primitives(*primitives); });
 
   auto accumulate = std::make_shared<BenchOptions>();
@@ -146,7 +146,7 @@ void register_bench(CLI::App& app) {
   a->add_option("--windows", accumulate->windows, "Windows the events are split into, batched in one submit")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  add_device_options(*a, accumulate->device);
+  add_device_options(*a, accumulate->device, ProfileFlag::Always);
   a->callback([accumulate] { bench_accumulate(*accumulate); });
 
   register_bench_readers(*bench);

@@ -190,7 +190,7 @@ void register_bench_edge_quality(CLI::App& bench) {
                       "Folder for pictures of each sample: LEVEL_K_METHOD.png (green: predicted near GT, red: "
                       "predicted far from GT, grey: GT missed, dark green: GT found), LEVEL_K_events/raw/frame.png");
   add_edge_map_options(*command, o->edge);
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::None);
   command->callback([o] { run_edge_quality(*o); });
 }
 

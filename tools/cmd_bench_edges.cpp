@@ -96,7 +96,7 @@ void register_bench_edges(CLI::App& bench) {
   command->add_option("--windows", o->windows, "T, event maps per edge map")->capture_default_str()->check(CLI::Range(2u, 64u));
   command->add_option("--patch", o->patch, "Patch size p")->capture_default_str()->check(CLI::Range(1u, 256u));
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 100));
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::Always);
   command->callback([o] { bench_edges(*o); });
 }
 

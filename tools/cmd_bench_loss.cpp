@@ -91,7 +91,7 @@ void register_bench_loss(CLI::App& bench) {
   command->add_option("--width", o->width, "Image width")->capture_default_str()->check(CLI::Range(1u, 8192u));
   command->add_option("--height", o->height, "Image height")->capture_default_str()->check(CLI::Range(1u, 8192u));
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 100));
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::Always);
   command->callback([o] { bench_loss(*o); });
 }
 

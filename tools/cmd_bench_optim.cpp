@@ -120,7 +120,7 @@ void register_bench_optim(CLI::App& bench) {
       ->delimiter(',')
       ->check(CLI::Range(1u, 100'000'000u));
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 1000));
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::Always);
   command->callback([o] { bench_optim(*o); });
 }
 

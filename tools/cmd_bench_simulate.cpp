@@ -62,7 +62,7 @@ void register_bench_simulate(CLI::App& bench) {
   command->add_option("--scene", o->scene, "Scene file")->required()->check(CLI::ExistingFile);
   command->add_option("--duration", o->duration, "Seconds of the scene to simulate per run")->capture_default_str();
   command->add_option("--repeats", o->repeats, "Timed runs")->capture_default_str()->check(CLI::Range(1, 100));
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::Always);
   command->callback([o] { bench_simulate(*o); });
 }
 

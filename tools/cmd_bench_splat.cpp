@@ -203,7 +203,7 @@ void register_bench_splat(CLI::App& bench) {
                                                                               : "expected 0, 8 or 16, got " + text;
           },
           "0|8|16"));
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::Always);
   command->callback([o] { bench_splat(*o); });
 }
 

@@ -101,7 +101,7 @@ void register_simulate(CLI::App& app) {
   command->add_option("--set", o->sets, "Override a scene key, e.g. --set sensor.shot_noise_rate=5 (repeatable)");
   command->add_flag("--force", o->force, "Replace an existing output folder");
   command->add_flag("--quiet", o->quiet, "No progress line");
-  add_device_options(*command, o->device);
+  add_device_options(*command, o->device, ProfileFlag::None);
   command->callback([o] { run_simulate(*o); });
 }
 

@@ -14,7 +14,12 @@ struct DeviceOptions {
   bool validation = false;
   bool profile = false;
 };
-void add_device_options(CLI::App& command, DeviceOptions& options);
+
+// What --profile means for a command: it prints the GPU time per pass (Optional), the command
+// prints them anyway (Always: benchmarks; the flag is accepted and changes nothing), or the
+// command has no passes to time (None: no flag).
+enum class ProfileFlag { Optional, Always, None };
+void add_device_options(CLI::App& command, DeviceOptions& options, ProfileFlag profile_flag = ProfileFlag::Optional);
 
 // CLI11 2.1 reads a 64-bit unsigned option with strtoull, which wraps "-1" to 2^64 - 1 and
 // saturates past the top; this check takes only decimal digits whose value fits in 64 bits.

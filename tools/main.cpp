@@ -21,11 +21,13 @@
 
 namespace e2egs::tools {
 
-void add_device_options(CLI::App& command, DeviceOptions& options) {
+void add_device_options(CLI::App& command, DeviceOptions& options, ProfileFlag profile_flag) {
   command.add_option("--device", options.device,
                      "Vulkan device: index or name substring (see 'e2egs devices'); default: the best one");
   command.add_flag("--validation", options.validation, "Run under the Vulkan validation layer");
-  command.add_flag("--profile", options.profile, "Print GPU time per pass");
+  if (profile_flag == ProfileFlag::Optional) command.add_flag("--profile", options.profile, "Print GPU time per pass");
+  if (profile_flag == ProfileFlag::Always)
+    command.add_flag("--profile", options.profile, "Changes nothing: benchmarks print their GPU times anyway");
 }
 
 namespace {

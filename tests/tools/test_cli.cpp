@@ -242,6 +242,11 @@ TEST(CliSimulate, RefusesToOverwriteAndReportsSceneErrors) {
   r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --set duration");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_TRUE(has(r.output, "expected key=value")) << r.output;
+  // The simulator times no passes, so it takes no --profile rather than ignoring it.
+  r = run_cli("simulate --quiet --scene " + kTinyScene + " --out " + (dir / "x").string() + " --profile");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(has(r.output, "--profile")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
   const auto bad = dir.write("bad.toml", "duration = 1\n[camera]\nwidth = \"wide\"\n");
   r = run_cli("simulate --quiet --scene " + bad.string() + " --out " + (dir / "x").string());
   EXPECT_NE(r.exit_code, 0);

@@ -309,6 +309,26 @@ TEST(CliRun, ProgressShowsAnEtaOnceTheIterationTimeIsKnown) {
   EXPECT_TRUE(has(lines.back(), "ETA 0 s")) << lines.back();
 }
 
+// --profile times the stages' passes (to stderr and log.txt; stdout keeps metrics.json) and leaves
+// the run as it was.
+TEST(CliRun, ProfileTimesTheStagesPassesAndChangesNothing) {
+  TempDir dir;
+  const std::string run = "run --data " + tiny_dataset().string() + kQuick + " --set loss.alpha_threshold=0";
+  const CliResult plain = run_cli(run + " --out " + (dir / "plain").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const CliResult profiled = run_cli(run + " --out " + (dir / "profiled").string() + " --profile");
+  ASSERT_EQ(profiled.exit_code, 0) << profiled.output;
+  EXPECT_FALSE(has(plain.output, "GPU pass")) << plain.output;
+  const std::string log = read_text(dir / "profiled/log.txt");
+  for (const std::string& text : {profiled.output, log}) {
+    EXPECT_TRUE(has(text, "GPU time of the stages' iterations")) << text;
+    for (const char* pass : {"accumulate", "edges/raw", "splat rasterize", "splat backward", "loss forward", "adam"})
+      EXPECT_TRUE(std::regex_search(text, std::regex(std::string(pass) + " +[1-9][0-9]* +[0-9.]+ +[0-9.]+"))) << pass;
+  }
+  EXPECT_EQ(read_text(dir / "plain/trajectory.txt"), read_text(dir / "profiled/trajectory.txt"));
+  EXPECT_EQ(read_text(dir / "plain/gaussians.ply"), read_text(dir / "profiled/gaussians.ply"));
+}
+
 TEST(CliRun, AStageWhoseMaskKeepsNoPixelSaysSo) {
   TempDir dir;
   // Twelve initialisation iterations leave the map's alpha below loss.alpha_threshold everywhere.
