@@ -156,7 +156,8 @@ Frame Simulator::render(double t) {
   return {engine::download<float>(context_, intensity_, pixels_), engine::download<float>(context_, depth_, pixels_)};
 }
 
-EventStream Simulator::run(SimulationStats* stats_out, const std::function<bool(double, uint64_t)>& progress) {
+EventStream Simulator::run(SimulationStats* stats_out, const std::function<bool(double, uint64_t)>& progress,
+                           std::chrono::milliseconds report_every) {
   const auto wall_start = std::chrono::steady_clock::now();
   SimulationStats stats;
   EventStream stream;
@@ -244,16 +245,22 @@ EventStream Simulator::run(SimulationStats* stats_out, const std::function<bool(
     ++global_step;
     ++stats.steps;
 
-    const uint32_t count = probe_word(1);
-    if (count > capacity_)
-      throw engine::EngineError(fmt::format("simulator: {} events in one block overflow the buffer of {}", count, capacity_));
-    if (count + pixels_ * kMarginEventsPerPixel > capacity_ || t >= duration) flush(count);
+    // Events on the device not yet in the stream (0 once flushed: a second flush of the same
+    // count would append the block's stale copy again).
+    uint32_t pending = probe_word(1);
+    if (pending > capacity_)
+      throw engine::EngineError(
+          fmt::format("simulator: {} events in one block overflow the buffer of {}", pending, capacity_));
+    if (pending + pixels_ * kMarginEventsPerPixel > capacity_ || t >= duration) {
+      flush(pending);
+      pending = 0;
+    }
 
     const auto now = std::chrono::steady_clock::now();
-    if (progress && now - last_report > std::chrono::milliseconds(200)) {
+    if (progress && now - last_report >= report_every) {
       last_report = now;
-      if (!progress(t, stream.size() + count)) {
-        if (t < duration) flush(count);
+      if (!progress(t, stream.size() + pending)) {
+        if (pending > 0) flush(pending);
         break;
       }
     }

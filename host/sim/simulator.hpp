@@ -14,6 +14,7 @@
 #include "host/sim/scene.hpp"
 
 #include <array>
+#include <chrono>
 #include <functional>
 #include <vector>
 
@@ -40,10 +41,11 @@ class Simulator {
   Eigen::Isometry3d pose_at(double t) const { return path_.pose_at(t); }
   const Scene& scene() const { return scene_; }
 
-  // Simulates [0, duration]; `progress(t, events so far)` is called now and then and may return
-  // false to stop early (the stream then ends at the last completed step).
+  // Simulates [0, duration]; `progress(t, events so far)` is called after a step at most every
+  // `report_every` and may return false to stop early (the stream then ends at that step).
   EventStream run(SimulationStats* stats = nullptr,
-                  const std::function<bool(double t, uint64_t events)>& progress = {});
+                  const std::function<bool(double t, uint64_t events)>& progress = {},
+                  std::chrono::milliseconds report_every = std::chrono::milliseconds(200));
 
   // Per-pixel thresholds the run draws (from the scene seed), row-major.
   const std::vector<float>& contrast_positive() const { return contrast_positive_; }

@@ -49,6 +49,39 @@ class SimulatorTest : public GpuTest {
   }
 };
 
+// Progress after every step: the count of events so far never goes back and ends at the
+// stream's size (a block just moved into the stream was counted twice); a run stopped early is
+// the full run's stream up to that step, each event once.
+TEST_F(SimulatorTest, ProgressCountsEachEventOnceAndAStopKeepsAPrefix) {
+  const host::sim::Scene s = scene(kStepEdge);
+  host::sim::Simulator sim(context(), pipelines(), s);
+  std::vector<std::pair<double, uint64_t>> reports;
+  const host::EventStream full = sim.run(
+      nullptr, [&](double t, uint64_t n) { return reports.emplace_back(t, n), true; }, std::chrono::milliseconds(0));
+  ASSERT_GT(reports.size(), 10u);
+  for (size_t i = 1; i < reports.size(); ++i)
+    EXPECT_GE(reports[i].second, reports[i - 1].second) << "report " << i << " at t = " << reports[i].first;
+  EXPECT_EQ(reports.back().second, full.size());
+  EXPECT_EQ(reports.back().first, s.duration);
+
+  const size_t stop = reports.size() / 2;
+  size_t calls = 0;
+  double stopped_at = 0;
+  const host::EventStream part = sim.run(
+      nullptr, [&](double t, uint64_t) { return stopped_at = t, ++calls < stop; }, std::chrono::milliseconds(0));
+  EXPECT_EQ(calls, stop);
+  ASSERT_GT(part.size(), 0u);
+  ASSERT_LT(part.size(), full.size());
+  EXPECT_EQ(part.size(), reports[stop - 1].second);
+  for (size_t i = 0; i < part.size(); ++i) {
+    ASSERT_EQ(part.t[i], full.t[i]) << i;
+    ASSERT_EQ(part.x[i], full.x[i]) << i;
+    ASSERT_EQ(part.y[i], full.y[i]) << i;
+    ASSERT_EQ(part.p[i], full.p[i]) << i;
+  }
+  EXPECT_LE(part.t.back(), stopped_at);
+}
+
 TEST_F(SimulatorTest, TranslatingStepEdgeGivesTheAnalyticEventCountPerPixel) {
   const host::sim::Scene s = scene(kStepEdge);
   host::sim::Simulator sim(context(), pipelines(), s);
