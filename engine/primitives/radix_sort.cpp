@@ -6,6 +6,9 @@
 #include <fmt/format.h>
 
 namespace e2egs::engine {
+static_assert(RADIX_SMALL_MAX_ELEMENTS <= 65535, "radix_sort_small packs its digit counts in 16 bits");
+static_assert(RADIX_TILE_ELEMENTS <= RADIX_SMALL_MAX_ELEMENTS);
+
 namespace {
 uint32_t tiles_for(uint32_t count) { return (count + RADIX_TILE_ELEMENTS - 1) / RADIX_TILE_ELEMENTS; }
 }  // namespace
@@ -27,7 +30,6 @@ RadixSort::RadixSort(PipelineCache& cache)
                                                                                 : RADIX_TILE_ELEMENTS) {}
 
 uint32_t RadixSort::passes(uint32_t key_bits) { return (key_bits + RADIX_DIGIT_BITS - 1) / RADIX_DIGIT_BITS; }
-static_assert(RADIX_SMALL_MAX_ELEMENTS <= 65535, "radix_sort_small packs its digit counts in 16 bits");
 
 namespace {
 void check_sort(uint32_t count, uint32_t key_bits, const RadixSort::Scratch& scratch) {

@@ -3,8 +3,8 @@
 // (1..32); higher key bits are ignored and carried along. 4 bits per pass. Up to
 // small_sort_limit() pairs the whole sort is one dispatch of one workgroup (radix_sort_small),
 // above it three dispatches a pass over tiles of the array; both give the same permutation.
-// The limit: 16384 on CPU devices (lavapipe: 2.4x faster at 2500 pairs, 1.5x at 16384, README
-// "Primitives"); one tile (2048) elsewhere, where one workgroup walks the pairs as a tile of the
+// The limit: 16384 on CPU devices (lavapipe: 2.4-2.7x faster at 2500 pairs, 1.5x at 16384, README
+// "GPU primitives"); one tile (2048) elsewhere, where one workgroup walks the pairs as a tile of the
 // tiled sort does (not measured on a GPU).
 
 #include "engine/commands.hpp"

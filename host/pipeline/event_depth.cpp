@@ -64,34 +64,25 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
   for (uint32_t i = 0; i < s.planes; ++i) plane_depth[i] = 1.0 / (w_far + i * step);
 
   EventDepthResult result;
-  // The events' viewing rays in the reference frame, c + lambda d (pose_at is called here only,
-  // in event order).
+  // Each event's viewing ray in the reference frame, c + lambda d, met at each plane z = Z: the
+  // rays of a block of events first (pose_at is called here only, in event order), then the planes
+  // shared out among threads. Every plane's votes still arrive in event order, so the sums are the
+  // same whatever the thread count.
   struct Ray {
     Eigen::Vector3d c, d;
   };
-  std::vector<Ray> rays;
-  Eigen::Isometry3d T_ref_event = Eigen::Isometry3d::Identity();
-  double pose_time = -INFINITY;
+  constexpr size_t kBlock = size_t{1} << 16;  // rays held at once (3 MiB)
   const size_t stride = std::max<uint32_t>(1, s.event_stride);
-  rays.reserve(first < last ? (last - first + stride - 1) / stride : 0);
-  for (size_t e = first; e < last; e += stride) {
-    if (std::abs(events.t[e] - pose_time) > kPoseInterval) {
-      pose_time = events.t[e];
-      T_ref_event = T_cw_reference * pose_at(pose_time).inverse(Eigen::Isometry);
-    }
-    const Eigen::Vector3d d = T_ref_event.linear() * Eigen::Vector3d((events.x[e] - camera.cx) / camera.fx,
-                                                                     (events.y[e] - camera.cy) / camera.fy, 1.0);
-    if (std::abs(d.z()) > 1e-12) rays.push_back({T_ref_event.translation(), d});
-  }
-
-  // Each ray met at each plane z = Z. The planes are shared out among threads: every plane's
-  // votes still arrive in event order, so the sums are the same whatever the thread count.
-  std::vector<float> dsi(pixels * s.planes, 0.0f);
-  const uint32_t wanted = s.threads > 0 ? s.threads : std::min<size_t>(std::thread::hardware_concurrency(),
-                                                                      rays.size() / 4096 + 1);
+  const size_t sampled = first < last ? (last - first + stride - 1) / stride : 0;
+  const uint32_t wanted = s.threads > 0 ? s.threads
+                                        : std::min<size_t>(std::thread::hardware_concurrency(), sampled / 4096 + 1);
   const uint32_t threads = std::clamp<uint32_t>(wanted, 1u, std::min(8u, s.planes));
-  std::vector<std::vector<uint8_t>> voted(threads, std::vector<uint8_t>(rays.size(), 0));
+  std::vector<float> dsi(pixels * s.planes, 0.0f);
+  std::vector<Ray> rays;
+  rays.reserve(std::min(sampled, kBlock));
+  std::vector<std::vector<uint8_t>> voted(threads);
   auto vote = [&](uint32_t part) {
+    voted[part].assign(rays.size(), 0);
     for (size_t r = 0; r < rays.size(); ++r) {
       const Eigen::Vector3d& c = rays[r].c;
       const Eigen::Vector3d& d = rays[r].d;
@@ -106,15 +97,29 @@ EventDepthResult event_depth(const EventStream& events, size_t first, size_t las
       }
     }
   };
-  {
-    std::vector<std::jthread> workers;
-    for (uint32_t part = 1; part < threads; ++part) workers.emplace_back(vote, part);
-    vote(0);
-  }
-  for (size_t r = 0; r < rays.size(); ++r) {
-    bool any = false;
-    for (uint32_t part = 0; part < threads; ++part) any = any || voted[part][r];
-    result.events_used += any;
+  Eigen::Isometry3d T_ref_event = Eigen::Isometry3d::Identity();
+  double pose_time = -INFINITY;
+  for (size_t e = first; e < last;) {
+    rays.clear();
+    for (; e < last && rays.size() < kBlock; e += stride) {
+      if (std::abs(events.t[e] - pose_time) > kPoseInterval) {
+        pose_time = events.t[e];
+        T_ref_event = T_cw_reference * pose_at(pose_time).inverse(Eigen::Isometry);
+      }
+      const Eigen::Vector3d d = T_ref_event.linear() * Eigen::Vector3d((events.x[e] - camera.cx) / camera.fx,
+                                                                       (events.y[e] - camera.cy) / camera.fy, 1.0);
+      if (std::abs(d.z()) > 1e-12) rays.push_back({T_ref_event.translation(), d});
+    }
+    {
+      std::vector<std::jthread> workers;
+      for (uint32_t part = 1; part < threads; ++part) workers.emplace_back(vote, part);
+      vote(0);
+    }
+    for (size_t r = 0; r < rays.size(); ++r) {
+      bool any = false;
+      for (uint32_t part = 0; part < threads; ++part) any = any || voted[part][r];
+      result.events_used += any;
+    }
   }
 
   // Per pixel: the plane of most votes, refined by a parabola through its neighbours in inverse

@@ -129,13 +129,21 @@ TEST(EventDepth, FindsTheDepthOfPointsSeenWithParallax) {
 
 // The planes are shared out among threads; each plane's votes arrive in event order whatever the
 // count, so the sweep is the same to the bit on 1, 2, 3 or 8 threads (and more than the planes).
+// Every event repeated 12 times makes more rays than one block holds (65536), and each is
+// counted once.
 TEST(EventDepth, TheSameOnAnyNumberOfThreads) {
   const double baseline = 0.3, rotation = 2.0;
-  const Scene scene = make_scene(baseline, rotation, 3);
+  const Scene once = make_scene(baseline, rotation, 3);
+  Scene scene;
+  scene.events.sensor = once.events.sensor;
+  for (size_t i = 0; i < once.events.size(); ++i)
+    for (int k = 0; k < 12; ++k) scene.events.push_back(once.events.t[i], once.events.x[i], once.events.y[i], once.events.p[i]);
+  ASSERT_GT(scene.events.size(), size_t{1} << 16);
   EventDepthSettings one;
   one.threads = 1;
   const EventDepthResult reference = sweep(scene, baseline, rotation, one);
   ASSERT_GT(reference.pixels_kept, 0u);
+  EXPECT_EQ(reference.events_used, 12 * sweep(once, baseline, rotation, one).events_used);
   for (uint32_t threads : {2u, 3u, 8u, 200u}) {
     EventDepthSettings settings;
     settings.threads = threads;
