@@ -107,7 +107,8 @@ const ChunkEdgeMaps::Entry& ChunkEdgeMaps::get(size_t index, double t0, double t
       batch.submit_and_wait();
       try {
         const EdgeMapResult result =
-            kernels_.compute(engine::BufferRange(maps.maps, 0, VkDeviceSize{T} * maps.pixels() * 4), buffers_, profiler);
+            kernels_.compute(engine::BufferRange(maps.maps, 0, VkDeviceSize{T} * maps.pixels() * 4), buffers_,
+                             profiler);
         entry.map = result.map;
         entry.valid = result.edge_patches > 0;
         if (!entry.valid) entry.problem = "no edge patch";

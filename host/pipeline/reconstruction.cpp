@@ -440,7 +440,8 @@ void Reconstruction::State::insert_gaussians(size_t chunk) {
 
   // Where the scene is thin: alpha below the threshold, edge pixels of the chunk first.
   const ScalarMap* edge_map = nullptr;
-  if (config.init.mode == InitMode::Edge || edge_weighted()) edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1], profiler).map;
+  if (config.init.mode == InitMode::Edge || edge_weighted())
+    edge_map = &edges.get(chunk, boundaries[chunk], boundaries[chunk + 1], profiler).map;
   std::vector<std::pair<double, uint32_t>> candidates;  // (priority, pixel)
   DepthImage covered{camera.width, camera.height, std::vector<float>(view.alpha.size(), 0.0f)};  // 0: not covered
   std::uniform_real_distribution<double> u(0.0, 1.0);

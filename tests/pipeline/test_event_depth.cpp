@@ -137,7 +137,8 @@ TEST(EventDepth, TheSameOnAnyNumberOfThreads) {
   Scene scene;
   scene.events.sensor = once.events.sensor;
   for (size_t i = 0; i < once.events.size(); ++i)
-    for (int k = 0; k < 12; ++k) scene.events.push_back(once.events.t[i], once.events.x[i], once.events.y[i], once.events.p[i]);
+    for (int k = 0; k < 12; ++k)
+      scene.events.push_back(once.events.t[i], once.events.x[i], once.events.y[i], once.events.p[i]);
   ASSERT_GT(scene.events.size(), size_t{1} << 16);
   EventDepthSettings one;
   one.threads = 1;

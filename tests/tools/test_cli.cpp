@@ -98,8 +98,8 @@ TEST(Cli, AccumulateWritesExrEqualToContrastTimesPolaritySum) {
   const float contrast = 0.25f;
   const Sample s = write_sample(dir, t0, t1);
   const auto out = dir / "map.exr";
-  const CliResult r = run_cli("accumulate --validation --data " + s.events.string() + " --t0 0.25 --t1 1.5 --contrast 0.25" +
-                    " --width 20 --height 10 --out " + out.string());
+  const CliResult r = run_cli("accumulate --validation --data " + s.events.string() +
+                              " --t0 0.25 --t1 1.5 --contrast 0.25 --width 20 --height 10 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(has(r.output, "vulkan ")) << "validation messages:\n" << r.output;
   const host::Image image = host::read_image(out);
