@@ -220,6 +220,9 @@ struct LearningRates {
   // An L1 pull of the Gaussians' opacities towards 0 wherever Adam steps them (the gradient of
   // opacity_decay x sum of the opacities); 0: off.
   double opacity_decay = 0.0;
+  // The initialisation's knot rate is lr.pose times this (0: the knots keep the motion sweep's
+  // poses through it); bundle adjustment keeps lr.pose.
+  double init_pose_scale = 1.0;
   bool operator==(const LearningRates&) const = default;
 };
 

@@ -264,6 +264,9 @@ void visit_config(C& c, V& v) {
          "L1 pull of the opacities towards 0 wherever the Gaussians are stepped (the gradient of this times the sum "
          "of the opacities, added to each opacity logit's): Gaussians the event loss does not hold fade and are "
          "pruned; 0: off");
+  v.real("init_pose_scale", c.lr.init_pose_scale, {0, 1e6},
+         "the initialisation's knot rate is lr.pose times this (0: the knots keep the motion sweep's poses through "
+         "it); bundle adjustment keeps lr.pose");
 
   v.section("densify", "densification and pruning (3DGS rules)");
   v.integer("every", c.densify.every, {0, kIters}, "densify and prune every this many iterations of a bundle "

@@ -108,6 +108,11 @@ means = 0.0032
 # is taken up by a turn (1.5 s, seeds 1 / 2, with loss.lambda = 0.5: Sim(3) 2.05% / 2.18% against
 # 2.28% / 2.31%; the 346x260 office 5.9% against 9.2%; docs/reconstruction-log.md).
 pose_translation_depth = 1.0
+# The initial knots keep the motion sweep's velocity through the initialisation: free, its event
+# loss takes the step to 0.87-1.04 of the truth's, and the path keeps that scale (one run in eight a
+# fifth short). Seeds 1-16: ATE SE(3) mean 1.89% against 2.40%, worst 2.57% against 6.03%, Sim(3)
+# 1.56% against 1.75% (docs/reconstruction-log.md).
+init_pose_scale = 0.0
 
 [densify]
 every = 50

@@ -736,24 +736,26 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
   // With informative initial knots the depth can be swept before the initialisation; from the
   // identity only after it has moved the knots, and the initialisation then runs again.
   if (c.init.event_depth && s.knots_known) s.place_at_event_depth(init_chunks);
+  const double init_pose_rate = c.lr.pose * c.lr.init_pose_scale;
 
   if (c.init.growing && !c.init.groundtruth_poses && !s.tracking_oracle()) {
     uint32_t done = 0;
     for (size_t phase = 1; phase <= init_chunks; ++phase) {
       if (phase >= 2) s.seed_at_constant_velocity(phase);
       const uint32_t iterations = uint32_t(uint64_t{c.init.iterations} * phase / init_chunks) - done;
-      StageSpec spec{"init", 0, phase - 1, iterations, true, 1, phase, c.lr.pose, false, false, c.init.constant_velocity};
+      StageSpec spec{"init", 0, phase - 1, iterations, true, 1, phase, init_pose_rate, false, false,
+                     c.init.constant_velocity};
       spec.schedule_offset = done;
       s.run_stage(spec);
       done += iterations;
     }
   } else {
-    s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, c.lr.pose, false, false,
+    s.run_stage({"init", 0, init_chunks - 1, c.init.iterations, true, 1, init_chunks, init_pose_rate, false, false,
                  c.init.constant_velocity});
   }
   if (c.init.event_depth && !s.knots_known) {
     s.place_at_event_depth(init_chunks);
-    StageSpec spec{"init", 0, init_chunks - 1, c.init.event_depth_iterations, true, 1, init_chunks, c.lr.pose};
+    StageSpec spec{"init", 0, init_chunks - 1, c.init.event_depth_iterations, true, 1, init_chunks, init_pose_rate};
     spec.schedule_offset = c.init.iterations;
     s.run_stage(spec);
   }

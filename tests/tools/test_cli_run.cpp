@@ -500,7 +500,7 @@ TEST(CliRun, ConstantVelocityInitialisationMovesTheKnotsAsOneTwist) {
   TempDir dir;
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
                               " --set init.constant_velocity=true --set mapping.iterations=0"
-                              " --set init.motion=identity --set lr.pose=1e-3"
+                              " --set init.motion=identity --set lr.pose=1e-3 --set lr.init_pose_scale=1"
                               " --set mapping.final_iterations=0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const host::Trajectory trajectory = host::read_tum(dir / "run/trajectory.txt");
@@ -599,7 +599,7 @@ TEST(CliRun, GrowingInitialisationFitsOneMoreChunkPerPhase) {
   TempDir dir;
   const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
                               " --set init.growing=true --set mapping.iterations=0 --set mapping.final_iterations=0"
-                              " --set init.motion=identity --set lr.pose=1e-3");
+                              " --set init.motion=identity --set lr.pose=1e-3 --set lr.init_pose_scale=1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
   const nlohmann::json& init = m["stages"][0];
@@ -669,6 +669,30 @@ TEST(CliRun, MotionSweepFindsTheFirstChunksMotion) {
     const double rotation_error = Eigen::AngleAxisd(true_step.linear().transpose() * step.linear()).angle() * 180 / M_PI;
     EXPECT_LT(rotation_error, 0.25) << "chunk " << k << ", degrees";
   }
+}
+
+// lr.init_pose_scale = 0: the initial knots keep the motion sweep's constant velocity through the
+// initialisation (nothing later moves them with the bundle adjustments off); at 1 it moves them.
+TEST(CliRun, InitPoseScaleZeroKeepsTheSweepsVelocity) {
+  auto largest_step_change = [](const fs::path& out, const std::string& scale) {
+    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + out.string() + kQuick +
+                                " --set mapping.iterations=0 --set mapping.final_iterations=0"
+                                " --set lr.init_pose_scale=" + scale);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const host::Trajectory knots = host::read_tum(out / "trajectory.txt");
+    EXPECT_GE(knots.size(), 4u);
+    double largest = 0.0;
+    Eigen::Isometry3d first_step = Eigen::Isometry3d::Identity();
+    for (size_t k = 1; k <= 3 && k < knots.size(); ++k) {
+      const Eigen::Isometry3d step = knots[k - 1].T_world_camera.inverse(Eigen::Isometry) * knots[k].T_world_camera;
+      if (k == 1) first_step = step;
+      largest = std::max(largest, (step.matrix() - first_step.matrix()).cwiseAbs().maxCoeff());
+    }
+    return largest;
+  };
+  TempDir dir;
+  EXPECT_LT(largest_step_change(dir / "held", "0"), 1e-6);
+  EXPECT_GT(largest_step_change(dir / "free", "1"), 1e-5);
 }
 
 // The map built at the truth (tracking.groundtruth_oracle), then a final bundle adjustment of 20
@@ -827,16 +851,19 @@ TEST(CliRun, TinyRoomRegression) {
   // chunks, 12-chunk bundle adjustment windows with poses free under the smoothness prior with the
   // heading on the cubic, windows of up to 400k events in the stages that fit the Gaussians and of up
   // to 30k in tracking, translation steps scaled to the scene's depth, lambda 0.5; 8-pixel tiles on
-  // lavapipe since stop 37): ATE SE(3) 0.0165 m, Sim(3) 0.0057 m, PSNR 21.64 dB (the same with
+  // lavapipe since stop 37; the initial knots held at the sweep's velocity since stop 40): ATE SE(3)
+  // 0.0118 m, Sim(3) 0.0081 m, PSNR 21.19 dB (the stop-38 preset, knots free in the initialisation:
+  // 0.0165 m, 0.0057 m, 21.64 dB; the same with
   // 16-pixel tiles: 0.0166, 0.0050, 21.43; the stop-22 preset, 6-chunk windows and 240k events: 0.0168, 0.0056,
   // 21.60; the stop-21 preset, the geodesic for every part: 0.0154,
   // 0.0010, 21.60; the stop-18 preset, tracking's windows up to 20k: 0.0145, 0.0010, 21.56; the stop-17 preset:
   // 0.0136, 0.0009, 21.29; seed 2 of that preset: 0.0129, 0.0009, 21.55; with tracking's 20k
   // windows everywhere: 0.0165, 0.0010, 20.57). Builds that only reordered float additions moved
   // SE(3) by up to 0.01 m.
-  constexpr double kAteSe3Limit = 0.03, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
+  constexpr double kAteSe3Limit = 0.025, kAteSim3Limit = 0.015, kPsnrFloor = 20.3;
   // The mapping's space sweeps ran (before the bundle adjustments after chunks 5 and 8) and moved
-  // Gaussians: measured 98 / 281 pixels kept, 22 / 29 Gaussians moved (16-pixel tiles: 88 / 273,
+  // Gaussians: measured 167 / 401 pixels kept, 30 / 49 Gaussians moved (stop 38: 98 / 281, 22 / 29;
+  // 16-pixel tiles: 88 / 273,
   // 23 / 23; the same with the stop-22
   // preset; the stop-21 preset: 105 /
   // 291, 25 / 29; the stop-18 preset: 104 /
@@ -863,8 +890,9 @@ TEST(CliRun, TinyRoomRegression) {
   EXPECT_LT(ate_sim3, kAteSim3Limit);
   EXPECT_GT(psnr, kPsnrFloor);
   // The map's depth at the simulator's depth frames, scored at the path's Sim(3) scale and at each
-  // frame's best. Measured: median relative error 0.200 and 0.151, a plane at the median true depth
-  // 0.071, inverse-depth correlation 0.16: the map holds little depth (docs/reconstruction-log.md).
+  // frame's best. Measured: median relative error 0.168 and 0.141, a plane at the median true depth
+  // 0.073, inverse-depth correlation 0.19 (stop 38: 0.200, 0.151, 0.071, 0.16): the map holds little
+  // depth (docs/reconstruction-log.md).
   // The limit guards against a map that loses what depth it has.
   ASSERT_TRUE(m.contains("depth") && m["depth"].contains("matched")) << m.dump(2);
   EXPECT_GE(m["depth"]["matched"].get<int>(), 8) << m["depth"].dump();
