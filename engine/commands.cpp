@@ -63,6 +63,7 @@ void CommandBatch::begin_recording() {
   if (queries_) vkCmdResetQueryPool(cmd_, queries_.get(), 0, query_capacity_);
   pass_names_.clear();
   open_pass_ = -1;
+  pass_depth_ = 0;
   dispatches_ = 0;
 }
 
@@ -166,7 +167,7 @@ void CommandBatch::update(const BufferRange& dst, std::span<const std::byte> dat
 
 void CommandBatch::begin_pass(const std::string& name) {
   if (!profiler_) return;
-  if (open_pass_ >= 0) throw EngineError(fmt::format("pass '{}' begun inside pass '{}'", name, pass_names_[open_pass_]));
+  if (pass_depth_++ > 0) return;
   if (pass_names_.size() >= kMaxPasses) return;  // further passes go untimed
   open_pass_ = static_cast<int>(pass_names_.size());
   pass_names_.push_back(name);
@@ -174,13 +175,14 @@ void CommandBatch::begin_pass(const std::string& name) {
 }
 
 void CommandBatch::end_pass() {
-  if (!profiler_ || open_pass_ < 0) return;
+  if (!profiler_ || pass_depth_ == 0) return;
+  if (--pass_depth_ > 0 || open_pass_ < 0) return;
   vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 2 * open_pass_ + 1);
   open_pass_ = -1;
 }
 
 void CommandBatch::submit_and_wait() {
-  if (open_pass_ >= 0) end_pass();
+  if (pass_depth_ > 0) pass_depth_ = 1, end_pass();  // a pass still open ends here
   // Host reads of readback buffers follow the fence; make the device's writes available to them.
   VkMemoryBarrier to_host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   to_host.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;

@@ -53,7 +53,9 @@ class CommandBatch {
   // Small host data written in the command stream (no staging buffer); a multiple of 4 bytes.
   void update(const BufferRange& dst, std::span<const std::byte> data);
 
-  // GPU time of everything recorded between begin_pass and end_pass goes to the profiler.
+  // GPU time of everything recorded between begin_pass and end_pass goes to the profiler. A pass
+  // begun inside another is timed as part of the outer one, so that a caller can time a kernel
+  // wrapper that names its own pass.
   void begin_pass(const std::string& name);
   void end_pass();
 
@@ -75,7 +77,8 @@ class CommandBatch {
   UniqueQueryPool queries_;
   uint32_t query_capacity_ = 0;
   std::vector<std::string> pass_names_;  // pass i uses queries 2i and 2i+1
-  int open_pass_ = -1;
+  int open_pass_ = -1;     // the timed pass, -1 when none
+  uint32_t pass_depth_ = 0;  // begin_pass calls not yet ended
   uint32_t dispatches_ = 0;
 };
 

@@ -72,6 +72,7 @@ void EventMapAccumulator::record(engine::CommandBatch& batch, const DeviceEvents
   const uint32_t window_count = static_cast<uint32_t>(windows.size());
   const size_t pixels = out.pixels();
   const engine::DeviceInfo& device = batch.context().info();
+  engine::PassScope pass(batch, "accumulate");
 
   batch.update(BufferRange(out.windows, 0, gpu_windows.size() * sizeof(shared::EventWindow)),
                std::as_bytes(std::span(gpu_windows)));
@@ -101,10 +102,7 @@ EventMaps accumulate_event_maps(const engine::Context& context, engine::Pipeline
   EventMapAccumulator accumulator(cache);
   EventMapBuffers buffers(context, events.sensor(), static_cast<uint32_t>(std::max<size_t>(1, windows.size())));
   engine::CommandBatch batch(context, profiler);
-  {
-    engine::PassScope pass(batch, "accumulate");
-    accumulator.record(batch, events, windows, contrast, buffers);
-  }
+  accumulator.record(batch, events, windows, contrast, buffers);
   batch.submit_and_wait();
   EventMaps result;
   result.sensor = events.sensor();

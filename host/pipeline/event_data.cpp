@@ -51,10 +51,7 @@ std::vector<TrainingWindow> WindowMaps::accumulate(std::span<const SampledWindow
                      static_cast<uint32_t>(w.events.end - resident_first_)});
   }
   engine::CommandBatch batch(context_, profiler);
-  {
-    engine::PassScope pass(batch, "accumulate");
-    accumulator_.record(batch, *resident_, local, contrast_, buffers_);
-  }
+  accumulator_.record(batch, *resident_, local, contrast_, buffers_);
   batch.barrier();
   batch.submit_and_wait();
   std::vector<TrainingWindow> out;
@@ -99,10 +96,7 @@ const ChunkEdgeMaps::Entry& ChunkEdgeMaps::get(size_t index, double t0, double t
       }
       EventMapBuffers maps(context_, size, T);
       engine::CommandBatch batch(context_, profiler);
-      {
-        engine::PassScope pass(batch, "accumulate");
-        accumulator_.record(batch, device, slices, contrast_, maps);
-      }
+      accumulator_.record(batch, device, slices, contrast_, maps);
       batch.barrier();
       batch.submit_and_wait();
       try {
