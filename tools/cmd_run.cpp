@@ -284,6 +284,10 @@ int run(const RunOptions& o) {
     note(fmt::format("mapping.event_depth_chunks: sweep of [{:.3f}, {:.3f}) s before chunk {}'s bundle adjustment "
                      "kept {} pixels, moved {} Gaussians",
                      w.t0, w.t1, w.last_chunk, w.pixels_kept, w.moved));
+  for (const auto& r : reconstruction.roll_sweeps())
+    note(fmt::format("mapping.roll_sweep_degrees: [{:.3f}, {:.3f}) s before chunk {}'s bundle adjustment rolled at "
+                     "{:+.2f} degrees/s (focus {:.4f} -> {:.4f})",
+                     r.t0, r.t1, r.last_chunk, r.rate * 180.0 / M_PI, r.focus_before, r.focus));
   if (const auto& insertions = reconstruction.insertions(); !insertions.empty()) {
     uint64_t added = 0, full = 0;
     for (const auto& i : insertions) added += i.added, full += i.room == 0;

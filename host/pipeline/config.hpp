@@ -201,6 +201,11 @@ struct MappingConfig {
   // earlier adjustments put them, so that the window's motion (its scale above all) is tied to the
   // path before it rather than free with the map; 0: every knot of the window moves.
   uint32_t held_knots = 0;
+  // Before each local bundle adjustment its window's knots are rolled about their optical axes at
+  // the rate, within this many degrees per second either side, under which the window's events
+  // focus best in a space sweep (host/pipeline/roll_sweep.hpp); 0: off.
+  double roll_sweep_degrees = 0.0;
+  uint32_t roll_sweep_evaluations = 16;
   bool operator==(const MappingConfig&) const = default;
 };
 

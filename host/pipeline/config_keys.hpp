@@ -242,6 +242,12 @@ void visit_config(C& c, V& v) {
   v.integer("held_knots", c.mapping.held_knots, {0, 1000},
             "knots at the start of the local bundle adjustment's window that it holds where tracking and the "
             "earlier adjustments put them (the window's scale tied to the path before it); 0: all of them move");
+  v.real("roll_sweep_degrees", c.mapping.roll_sweep_degrees, {0, 3600},
+         "before each local bundle adjustment its window's knots are rolled about their optical axes by rate x (t - "
+         "the window's first knot time), the rate within this many degrees per second either side chosen so that "
+         "the window's events focus best in a space sweep (32 planes over [init.depth_min, init.depth_max]); 0: off");
+  v.integer("roll_sweep_evaluations", c.mapping.roll_sweep_evaluations, {3, 1000},
+            "focus evaluations of each roll sweep (a golden-section search; the current knots' included)");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -8,6 +8,7 @@
 #include "host/pipeline/chunking.hpp"
 #include "host/pipeline/event_data.hpp"
 #include "host/pipeline/event_depth.hpp"
+#include "host/pipeline/roll_sweep.hpp"
 #include "host/pipeline/motion_priors.hpp"
 #include "host/pipeline/scene_init.hpp"
 #include "host/pipeline/sweep_motion.hpp"
@@ -123,6 +124,9 @@ struct Reconstruction::State {
   SweptPlacement place_at_swept_depth(double t0, double t1, const Eigen::Isometry3d& reference, uint32_t fill_radius);
   void place_at_event_depth(size_t init_chunks);
   void place_at_window_depth(size_t last_chunk);
+  // Rolls knots first_chunk..last_chunk + 1 at the rate under which the window's events focus best
+  // (mapping.roll_sweep_degrees, host/pipeline/roll_sweep.hpp).
+  void correct_window_roll(size_t first_chunk, size_t last_chunk);
   void add_tracking_knot(size_t chunk);
   // The ground truth's pose at knot k's time relative to its first pose (knot 0 is the identity).
   Eigen::Isometry3d groundtruth_knot(size_t k) const;
@@ -171,6 +175,7 @@ struct Reconstruction::State {
   bool knots_known = false;  // the initial knots come from the oracle or the motion sweep, not the identity
   std::optional<SweepMotionResult> initial_motion;
   std::vector<WindowDepth> window_depths;
+  std::vector<RollSweep> roll_sweeps;
   std::vector<Insertion> insertions;
   std::vector<TrackingError> oracle_errors, retrack_errors;
   uint64_t events_used = 0;
@@ -372,6 +377,23 @@ void Reconstruction::State::place_at_window_depth(size_t last_chunk) {
   const SweptPlacement placed =
       place_at_swept_depth(t0, t1, trajectory.pose_at(0.5 * (t0 + t1)), config.mapping.event_depth_fill);
   if (placed.swept) window_depths.push_back({last_chunk, t0, t1, placed.pixels_kept, placed.moved});
+}
+
+void Reconstruction::State::correct_window_roll(size_t first_chunk, size_t last_chunk) {
+  const double t0 = boundaries[first_chunk], t1 = boundaries[last_chunk + 1];
+  const auto [first, last] = events.index_range(t0, t1);
+  if (last - first < 2) return;
+  RollSweepSettings settings;
+  settings.sweep.depth_min = config.init.depth_min;
+  settings.sweep.depth_max = config.init.depth_max;
+  settings.sweep.planes = 32;  // as the motion sweep: the focus, not a depth map, is wanted
+  settings.sweep.event_stride = std::max<uint32_t>(1, uint32_t((last - first) / 100000));
+  settings.max_rate = config.mapping.roll_sweep_degrees * M_PI / 180.0;
+  settings.evaluations = config.mapping.roll_sweep_evaluations;
+  const RollSweepResult found = sweep_roll_rate(events, first, last, camera, trajectory, first_chunk, last_chunk + 1,
+                                                0.5 * (t0 + t1), settings);
+  if (found.rate != 0.0) trajectory = rolled(trajectory, first_chunk, last_chunk + 1, found.rate);
+  roll_sweeps.push_back({last_chunk, t0, t1, found.rate, found.focus_before, found.focus});
 }
 
 void Reconstruction::State::add_tracking_knot(size_t chunk) {
@@ -770,6 +792,7 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
     if (c.mapping.every > 0 && (chunk + 1 - init_chunks) % c.mapping.every == 0) {
       const size_t first_chunk = chunk + 1 >= c.mapping.window_chunks ? chunk + 1 - c.mapping.window_chunks : 0;
       // It feeds the bundle adjustment; without one it would only move the map unchecked.
+      if (c.mapping.roll_sweep_degrees > 0 && c.mapping.iterations > 0) s.correct_window_roll(first_chunk, chunk);
       if (c.mapping.event_depth_chunks > 0 && c.mapping.iterations > 0) s.place_at_window_depth(chunk);
       s.insert_gaussians(chunk);
       // Knot k starts chunk k: the window's knots run from first_chunk to chunk + 1, and knot 0 is
@@ -803,6 +826,7 @@ const std::optional<SweepMotionResult>& Reconstruction::initial_motion() const {
 const std::vector<Reconstruction::WindowDepth>& Reconstruction::window_depths() const {
   return state_->window_depths;
 }
+const std::vector<Reconstruction::RollSweep>& Reconstruction::roll_sweeps() const { return state_->roll_sweeps; }
 const std::vector<Reconstruction::Insertion>& Reconstruction::insertions() const { return state_->insertions; }
 const std::vector<Reconstruction::TrackingError>& Reconstruction::oracle_tracking_errors() const {
   return state_->oracle_errors;

@@ -113,6 +113,14 @@ class Reconstruction {
     size_t moved = 0;           // Gaussians slid to it
   };
   const std::vector<WindowDepth>& window_depths() const;
+  // One entry per roll sweep of mapping.roll_sweep_degrees, in the order they ran.
+  struct RollSweep {
+    size_t last_chunk = 0;
+    double t0 = 0.0, t1 = 0.0;      // the window's span
+    double rate = 0.0;              // radians per second applied to the window's knots (0: none)
+    double focus_before = 0.0, focus = 0.0;
+  };
+  const std::vector<RollSweep>& roll_sweeps() const;
   // One entry per insertion of mapping.new_gaussians (before each local bundle adjustment).
   struct Insertion {
     size_t chunk = 0;

@@ -78,6 +78,14 @@ std::string write_evaluation(const fs::path& out, Reconstruction& reconstruction
                         {"gaussians_moved", w.moved}});
     metrics["window_depth"] = sweeps;
   }
+  if (!reconstruction.roll_sweeps().empty()) {
+    json sweeps = json::array();
+    for (const Reconstruction::RollSweep& r : reconstruction.roll_sweeps())
+      sweeps.push_back({{"last_chunk", r.last_chunk}, {"t0", r.t0}, {"t1", r.t1},
+                        {"rate_degrees_per_second", r.rate * 180.0 / M_PI}, {"focus_before", r.focus_before},
+                        {"focus", r.focus}});
+    metrics["roll_sweep"] = sweeps;
+  }
   if (!reconstruction.insertions().empty()) {
     json insertions = json::array();
     for (const Reconstruction::Insertion& i : reconstruction.insertions())
