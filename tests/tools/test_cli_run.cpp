@@ -733,6 +733,32 @@ TEST(CliRun, PoseEpsilonSizesTheBundleAdjustmentsKnotSteps) {
   EXPECT_LT(largest, 1e-6) << "an epsilon of 1e6 should leave the knots at the truth; the largest moved " << largest;
 }
 
+// mapping.roll_sweep_degrees: before each local bundle adjustment a roll rate within the bracket is
+// searched; metrics.json and the log say what each one found, and a rate is only taken when it
+// focuses the window's events better than the knots did.
+TEST(CliRun, RollSweepSaysWhatEachWindowFoundWithinItsBracket) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set mapping.final_iterations=0 --set mapping.roll_sweep_degrees=20"
+                              " --set mapping.roll_sweep_evaluations=8");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
+  ASSERT_TRUE(m.contains("roll_sweep")) << m.dump(1);
+  // 0.45 s = 9 chunks, 3 initial, a bundle adjustment every 3 tracked ones.
+  ASSERT_EQ(m["roll_sweep"].size(), 2u) << m["roll_sweep"].dump(1);
+  for (const auto& sweep : m["roll_sweep"]) {
+    const double rate = sweep["rate_degrees_per_second"].get<double>();
+    EXPECT_LE(std::abs(rate), 20.0) << sweep.dump();
+    if (rate != 0.0) {
+      EXPECT_GT(sweep["focus"].get<double>(), sweep["focus_before"].get<double>()) << sweep.dump();
+    } else {
+      EXPECT_EQ(sweep["focus"].get<double>(), sweep["focus_before"].get<double>()) << sweep.dump();
+    }
+    EXPECT_LT(sweep["t0"].get<double>(), sweep["t1"].get<double>());
+  }
+  EXPECT_NE(read_text(dir / "run/log.txt").find("mapping.roll_sweep_degrees:"), std::string::npos);
+}
+
 // The tracking diagnostics on the short room: with the oracle every knot is the truth's (ATE ~0),
 // each chunk's entry holds the true motion and the constant-velocity seed's error, both recomputed
 // here from the written knots; re-tracking on the final map starts from the same truth knots, so
