@@ -734,18 +734,22 @@ TEST(CliRun, PoseEpsilonSizesTheBundleAdjustmentsKnotSteps) {
 }
 
 // mapping.roll_sweep_degrees: before each local bundle adjustment a roll rate within the bracket is
-// searched; metrics.json and the log say what each one found, and a rate is only taken when it
-// focuses the window's events better than the knots did.
+// searched; metrics.json and the log say what each one found, a rate is only taken when it
+// focuses the window's events better than the knots did, and a rate taken changes the path (the
+// same run with the sweep off writes the same knots only when every rate found was 0).
 TEST(CliRun, RollSweepSaysWhatEachWindowFoundWithinItsBracket) {
   TempDir dir;
-  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                              " --set mapping.final_iterations=0 --set mapping.roll_sweep_degrees=20"
-                              " --set mapping.roll_sweep_evaluations=8");
+  const std::string common = " --data " + tiny_dataset().string() + kQuick + " --set mapping.final_iterations=0";
+  const CliResult r = run_cli("run --out " + (dir / "run").string() + common +
+                              " --set mapping.roll_sweep_degrees=20 --set mapping.roll_sweep_evaluations=8");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  const CliResult off = run_cli("run --out " + (dir / "off").string() + common);
+  ASSERT_EQ(off.exit_code, 0) << off.output;
   const nlohmann::json m = nlohmann::json::parse(read_text(dir / "run/metrics.json"));
   ASSERT_TRUE(m.contains("roll_sweep")) << m.dump(1);
   // 0.45 s = 9 chunks, 3 initial, a bundle adjustment every 3 tracked ones.
   ASSERT_EQ(m["roll_sweep"].size(), 2u) << m["roll_sweep"].dump(1);
+  bool any_rate = false;
   for (const auto& sweep : m["roll_sweep"]) {
     const double rate = sweep["rate_degrees_per_second"].get<double>();
     EXPECT_LE(std::abs(rate), 20.0) << sweep.dump();
@@ -755,8 +759,11 @@ TEST(CliRun, RollSweepSaysWhatEachWindowFoundWithinItsBracket) {
       EXPECT_EQ(sweep["focus"].get<double>(), sweep["focus_before"].get<double>()) << sweep.dump();
     }
     EXPECT_LT(sweep["t0"].get<double>(), sweep["t1"].get<double>());
+    any_rate = any_rate || rate != 0.0;
   }
   EXPECT_NE(read_text(dir / "run/log.txt").find("mapping.roll_sweep_degrees:"), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(read_text(dir / "off/metrics.json")).contains("roll_sweep"));
+  EXPECT_EQ(read_text(dir / "run/trajectory.txt") == read_text(dir / "off/trajectory.txt"), !any_rate);
 }
 
 // The tracking diagnostics on the short room: with the oracle every knot is the truth's (ATE ~0),
