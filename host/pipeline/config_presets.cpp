@@ -111,7 +111,8 @@ pose_translation_depth = 1.0
 # The initial knots keep the motion sweep's velocity through the initialisation: free, its event
 # loss takes the step to 0.87-1.04 of the truth's, and the path keeps that scale (one run in eight a
 # fifth short). Seeds 1-16: ATE SE(3) mean 1.89% against 2.40%, worst 2.57% against 6.03%, Sim(3)
-# 1.56% against 1.75% (docs/reconstruction-log.md).
+# 1.56% against 1.75% (docs/reconstruction-log.md). Not on the 346x260 office, whose sweep finds a
+# 3.5x short step with a pan: README's office command frees them (9.77% against 17.4%).
 init_pose_scale = 0.0
 
 [densify]
