@@ -206,6 +206,9 @@ struct MappingConfig {
   // focus best in a space sweep (host/pipeline/roll_sweep.hpp); 0: off.
   double roll_sweep_degrees = 0.0;
   uint32_t roll_sweep_evaluations = 16;
+  // Every stage after the initialisation holds the initial knots where it put them (from the motion
+  // sweep, the preset's scale), so that no bundle adjustment rescales the path from its start.
+  bool hold_initial_knots = false;
   bool operator==(const MappingConfig&) const = default;
 };
 

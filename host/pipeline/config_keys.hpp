@@ -248,6 +248,9 @@ void visit_config(C& c, V& v) {
          "the window's events focus best in a space sweep (32 planes over [init.depth_min, init.depth_max]); 0: off");
   v.integer("roll_sweep_evaluations", c.mapping.roll_sweep_evaluations, {3, 1000},
             "focus evaluations of each roll sweep (a golden-section search; the current knots' included)");
+  v.boolean("hold_initial_knots", c.mapping.hold_initial_knots,
+            "the local, global and final bundle adjustments hold the initial knots (1 to init.chunks) where the "
+            "initialisation put them, so that none rescales the path from its start; false: they move");
 
   v.section("lr", "Adam learning rates of bundle adjustment");
   v.real("means", c.lr.means, {0, 10, true}, "means, times the scene scale");

@@ -781,6 +781,8 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
     spec.schedule_offset = c.init.iterations;
     s.run_stage(spec);
   }
+  // Knot 0 is always held (it fixes the frame); with mapping.hold_initial_knots the initial ones too.
+  const size_t first_movable_knot = c.mapping.hold_initial_knots ? init_chunks + 1 : 1;
   for (size_t chunk = init_chunks; chunk < n; ++chunk) {
     s.current_chunk = chunk;
     s.add_tracking_knot(chunk);
@@ -795,17 +797,18 @@ void Reconstruction::run(const std::function<bool()>& interrupted, const std::fu
       if (c.mapping.roll_sweep_degrees > 0 && c.mapping.iterations > 0) s.correct_window_roll(first_chunk, chunk);
       if (c.mapping.event_depth_chunks > 0 && c.mapping.iterations > 0) s.place_at_window_depth(chunk);
       s.insert_gaussians(chunk);
-      // Knot k starts chunk k: the window's knots run from first_chunk to chunk + 1, and knot 0 is
-      // always held (it fixes the frame). Past chunk + 1 no knot moves.
-      const size_t first_free_knot = std::max<size_t>(1, first_chunk + c.mapping.held_knots);
+      // Knot k starts chunk k: the window's knots run from first_chunk to chunk + 1. Past chunk + 1 no
+      // knot moves.
+      const size_t first_free_knot = std::max<size_t>(first_movable_knot, first_chunk + c.mapping.held_knots);
       s.run_stage({"mapping", first_chunk, chunk, c.mapping.iterations, true, first_free_knot, chunk + 1, c.lr.pose,
                    false});
     }
     if (c.mapping.global_every > 0 && (chunk + 1) % c.mapping.global_every == 0 && chunk + 1 < n)
-      s.run_stage({"global", 0, chunk, c.mapping.global_iterations, true, 1, chunk + 1, c.lr.pose, false});
+      s.run_stage({"global", 0, chunk, c.mapping.global_iterations, true, first_movable_knot, chunk + 1, c.lr.pose,
+                   false});
   }
   s.current_chunk = n - 1;
-  StageSpec final_stage{"final", 0, n - 1, c.mapping.final_iterations, true, 1, n, c.lr.pose, false};
+  StageSpec final_stage{"final", 0, n - 1, c.mapping.final_iterations, true, first_movable_knot, n, c.lr.pose, false};
   final_stage.smoothing_scale = c.mapping.final_smoothing_scale;
   s.run_stage(final_stage);
   if (c.tracking.retrack_final && s.has_groundtruth()) s.retrack_on_final_map(init_chunks);

@@ -573,6 +573,29 @@ TEST(CliRun, HeldKnotsStayWhereTheEarlierStagesPutThem) {
   EXPECT_GT(moved(held[9], unadjusted[9]), 1e-6);
 }
 
+// mapping.hold_initial_knots: the initial knots 1-3 stay where the initialisation put them through
+// the local and the final bundle adjustments (a run without either shows where that is); the knots
+// after them still move.
+TEST(CliRun, HeldInitialKnotsStayThroughEveryAdjustment) {
+  auto knots_of = [](const std::string& sets) {
+    TempDir dir;
+    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                                " --set mapping.window_chunks=6" + sets);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return host::read_tum(dir / "run/trajectory.txt");
+  };
+  const host::Trajectory unadjusted = knots_of(" --set mapping.iterations=0 --set mapping.final_iterations=0");
+  const host::Trajectory held = knots_of(" --set mapping.hold_initial_knots=true");
+  ASSERT_GE(unadjusted.size(), 10u);
+  ASSERT_EQ(held.size(), unadjusted.size());
+  auto moved = [](const host::StampedPose& a, const host::StampedPose& b) {
+    return host::se3_log(a.T_world_camera.inverse(Eigen::Isometry) * b.T_world_camera).norm();
+  };
+  for (size_t k = 0; k <= 3; ++k) EXPECT_LT(moved(held[k], unadjusted[k]), 1e-12) << "initial knot " << k << " moved";
+  EXPECT_GT(moved(held[4], unadjusted[4]), 1e-6) << "the first tracked knot did not move in any adjustment";
+  EXPECT_GT(moved(held[held.size() - 1], unadjusted[unadjusted.size() - 1]), 1e-6) << "the final adjustment moved nothing";
+}
+
 // tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
 // held): with a cap above one chunk's events (~30k here), only the reaching windows get past it.
 TEST(CliRun, TrackingWindowsReachBackOverTheHeldChunks) {
