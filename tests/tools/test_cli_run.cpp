@@ -542,58 +542,55 @@ TEST(CliRun, NewGaussiansGoIntoTheRoomMappingMaxGaussiansKeeps) {
             std::string::npos) << log;
 }
 
+// The knots of a quick run with 6-chunk bundle adjustment windows and `sets` on top.
+host::Trajectory knots_of_quick_run(const std::string& sets) {
+  TempDir dir;
+  const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
+                              " --set mapping.window_chunks=6" + sets);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return host::read_tum(dir / "run/trajectory.txt");
+}
+
+double knot_moved(const host::StampedPose& a, const host::StampedPose& b) {
+  return host::se3_log(a.T_world_camera.inverse(Eigen::Isometry) * b.T_world_camera).norm();
+}
+
 // mapping.held_knots: with 6-chunk windows the short room's bundle adjustments run after chunks 5
 // and 8 over knots 0-6, then 3-9. Holding 4 keeps the initial knots 1-3 where the initialisation put
 // them, which a run without bundle adjustment shows (the same seed: nothing before the first
 // adjustment differs); without it the first adjustment moves them.
 TEST(CliRun, HeldKnotsStayWhereTheEarlierStagesPutThem) {
-  auto knots_of = [](const std::string& sets) {
-    TempDir dir;
-    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                                " --set mapping.final_iterations=0 --set mapping.window_chunks=6" + sets);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return host::read_tum(dir / "run/trajectory.txt");
-  };
+  auto knots_of = [](const std::string& sets) { return knots_of_quick_run(" --set mapping.final_iterations=0" + sets); };
   const host::Trajectory unadjusted = knots_of(" --set mapping.iterations=0");
   const host::Trajectory held = knots_of(" --set mapping.held_knots=4");
   const host::Trajectory free = knots_of("");
   ASSERT_GE(unadjusted.size(), 10u);
   ASSERT_EQ(held.size(), unadjusted.size());
   ASSERT_EQ(free.size(), unadjusted.size());
-  auto moved = [](const host::StampedPose& a, const host::StampedPose& b) {
-    return host::se3_log(a.T_world_camera.inverse(Eigen::Isometry) * b.T_world_camera).norm();
-  };
   double free_moved = 0.0;
   for (size_t k = 1; k <= 3; ++k) {
-    EXPECT_LT(moved(held[k], unadjusted[k]), 1e-12) << "held knot " << k << " moved";
-    free_moved = std::max(free_moved, moved(free[k], unadjusted[k]));
+    EXPECT_LT(knot_moved(held[k], unadjusted[k]), 1e-12) << "held knot " << k << " moved";
+    free_moved = std::max(free_moved, knot_moved(free[k], unadjusted[k]));
   }
   EXPECT_GT(free_moved, 1e-6) << "without held knots the first adjustment moved no initial knot";
   // Knot 4 is free in the first adjustment and 7-9 in the second: the held run still adjusts.
-  EXPECT_GT(moved(held[9], unadjusted[9]), 1e-6);
+  EXPECT_GT(knot_moved(held[9], unadjusted[9]), 1e-6);
 }
 
 // mapping.hold_initial_knots: the initial knots 1-3 stay where the initialisation put them through
 // the local and the final bundle adjustments (a run without either shows where that is); the knots
 // after them still move.
 TEST(CliRun, HeldInitialKnotsStayThroughEveryAdjustment) {
-  auto knots_of = [](const std::string& sets) {
-    TempDir dir;
-    const CliResult r = run_cli("run --data " + tiny_dataset().string() + " --out " + (dir / "run").string() + kQuick +
-                                " --set mapping.window_chunks=6" + sets);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return host::read_tum(dir / "run/trajectory.txt");
-  };
-  const host::Trajectory unadjusted = knots_of(" --set mapping.iterations=0 --set mapping.final_iterations=0");
-  const host::Trajectory held = knots_of(" --set mapping.hold_initial_knots=true");
+  const host::Trajectory unadjusted =
+      knots_of_quick_run(" --set mapping.iterations=0 --set mapping.final_iterations=0");
+  const host::Trajectory held = knots_of_quick_run(" --set mapping.hold_initial_knots=true");
   ASSERT_GE(unadjusted.size(), 10u);
   ASSERT_EQ(held.size(), unadjusted.size());
-  auto moved = [](const host::StampedPose& a, const host::StampedPose& b) {
-    return host::se3_log(a.T_world_camera.inverse(Eigen::Isometry) * b.T_world_camera).norm();
-  };
-  for (size_t k = 0; k <= 3; ++k) EXPECT_LT(moved(held[k], unadjusted[k]), 1e-12) << "initial knot " << k << " moved";
-  EXPECT_GT(moved(held[4], unadjusted[4]), 1e-6) << "the first tracked knot did not move in any adjustment";
-  EXPECT_GT(moved(held[held.size() - 1], unadjusted[unadjusted.size() - 1]), 1e-6) << "the final adjustment moved nothing";
+  for (size_t k = 0; k <= 3; ++k)
+    EXPECT_LT(knot_moved(held[k], unadjusted[k]), 1e-12) << "initial knot " << k << " moved";
+  EXPECT_GT(knot_moved(held[4], unadjusted[4]), 1e-6) << "the first tracked knot did not move in any adjustment";
+  const size_t last = held.size() - 1;
+  EXPECT_GT(knot_moved(held[last], unadjusted[last]), 1e-6) << "the final adjustment moved nothing";
 }
 
 // tracking.window_chunks lets a tracking window start in the chunks before the new one (their knots
