@@ -206,8 +206,8 @@ struct MappingConfig {
   // focus best in a space sweep (host/pipeline/roll_sweep.hpp); 0: off.
   double roll_sweep_degrees = 0.0;
   uint32_t roll_sweep_evaluations = 16;
-  // Every stage after the initialisation holds the initial knots where it put them (from the motion
-  // sweep, the preset's scale), so that no bundle adjustment rescales the path from its start.
+  // The bundle adjustments hold the initial knots where the initialisation put them (with the tiny
+  // preset, at the motion sweep's velocity), so that none rescales the path from its start.
   bool hold_initial_knots = false;
   bool operator==(const MappingConfig&) const = default;
 };
