@@ -54,6 +54,18 @@ uint32_t capacity_for(const Config& c) {
 // The chunks cover every event, the last one included.
 double chunks_end(const EventStream& events) { return std::nextafter(events.t.back(), INFINITY); }
 
+// The space sweep of a search that wants the focus, not a depth map (the motion and roll sweeps): the
+// prior's depth range in 32 planes, every few events voting so that about `rays` do.
+EventDepthSettings focus_sweep(const Config& config, size_t events, size_t rays) {
+  EventDepthSettings sweep;
+  sweep.depth_min = config.init.depth_min;
+  sweep.depth_max = config.init.depth_max;
+  sweep.planes = 32;
+  sweep.event_stride = std::max<uint32_t>(1, uint32_t(events / rays));
+  sweep.depth_map = false;
+  return sweep;
+}
+
 std::vector<double> reference_times(const std::optional<Trajectory>& groundtruth) {
   return groundtruth ? groundtruth->times() : std::vector<double>{};
 }
@@ -280,11 +292,7 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
   if (config.init.motion == InitMotion::Sweep && !oracle) {
     const auto [first, last] = events.index_range(boundaries[0], boundaries[init_chunks]);
     SweepMotionSettings search;
-    search.sweep.depth_min = config.init.depth_min;
-    search.sweep.depth_max = config.init.depth_max;
-    search.sweep.planes = 32;
-    // About 50k rays an evaluation: the focus of a few hundred sweeps, not the depth, is wanted.
-    search.sweep.event_stride = std::max<uint32_t>(1, uint32_t((last - first) / 50000));
+    search.sweep = focus_sweep(config, last - first, 50000);  // a few hundred evaluations
     search.unit = boundaries[1] - boundaries[0];
     search.max_evaluations = config.init.motion_evaluations;
     initial_motion = sweep_motion(events, first, last, camera, boundaries[0], search);
@@ -384,10 +392,7 @@ void Reconstruction::State::correct_window_roll(size_t first_chunk, size_t last_
   const auto [first, last] = events.index_range(t0, t1);
   if (last - first < 2) return;
   RollSweepSettings settings;
-  settings.sweep.depth_min = config.init.depth_min;
-  settings.sweep.depth_max = config.init.depth_max;
-  settings.sweep.planes = 32;  // as the motion sweep: the focus, not a depth map, is wanted
-  settings.sweep.event_stride = std::max<uint32_t>(1, uint32_t((last - first) / 100000));
+  settings.sweep = focus_sweep(config, last - first, 100000);
   settings.max_rate = config.mapping.roll_sweep_degrees * M_PI / 180.0;
   settings.evaluations = config.mapping.roll_sweep_evaluations;
   const RollSweepResult found = sweep_roll_rate(events, first, last, camera, trajectory, first_chunk, last_chunk + 1,
