@@ -43,7 +43,10 @@ nlohmann::json trajectory_json(const EvalOptions& o, const host::Trajectory& est
                                const host::AteResult& a) {
   nlohmann::json errors = nlohmann::json::array();
   for (const host::PoseError& e : a.errors)
-    errors.push_back({{"t", e.t_estimate}, {"t_groundtruth", e.t_groundtruth}, {"error", e.error}});
+    errors.push_back({{"t", e.t_estimate},
+                      {"t_groundtruth", e.t_groundtruth},
+                      {"error", e.error},
+                      {"rotation_error_deg", e.rotation_error_deg}});
   nlohmann::json rotation = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rotation.push_back({a.rotation(i, 0), a.rotation(i, 1), a.rotation(i, 2)});
   nlohmann::json j = host::ate_summary_json(a);
@@ -250,6 +253,10 @@ void run_eval(const EvalOptions& o) {
     fmt::print("\nATE rmse {:.6g} mean {:.6g} median {:.6g} max {:.6g} min {:.6g} std {:.6g} "
                "(ground-truth length {:.6g})\n",
                a.rmse, a.mean, a.median, a.max, a.min, a.stddev, a.groundtruth_length);
+    fmt::print("rotation error (degrees) rmse {:.6g} mean {:.6g} median {:.6g} max {:.6g}; with the orientations' own "
+               "alignment rmse {:.6g} max {:.6g}\n",
+               a.rotation_rmse_deg, a.rotation_mean_deg, a.rotation_median_deg, a.rotation_max_deg,
+               a.orientation_rmse_deg, a.orientation_max_deg);
     json["trajectory"] = trajectory_json(o, est, gt, a);
     host::add_trajectory_evaluation(report, a);
   }
@@ -309,7 +316,9 @@ void register_eval(CLI::App& app) {
   command->footer(
       "Trajectory: TUM files; poses paired by nearest timestamp within --max-dt (evo's association),\n"
       "positions aligned by Umeyama (sim3: rotation, translation, scale, as IncEventGS reports), and\n"
-      "the RMSE, mean, median, max, min and std of the position errors, as evo_ape prints them.\n"
+      "the RMSE, mean, median, max, min and std of the position errors, as evo_ape prints them; the\n"
+      "rotation errors in degrees under that alignment (evo_ape -r angle_deg), and under the turn that\n"
+      "best matches the orientations alone (a near-straight path leaves the positions' turn loose).\n"
       "Images: --frames is an images.txt ('timestamp relative/path' lines, paths relative to the\n"
       "list); --renders is a folder with its own images.txt (the layout 'e2egs render' writes and 'run'\n"
       "will) or such a list. Renders are paired with frames by nearest timestamp; PSNR raw and after\n"

@@ -16,6 +16,7 @@ const std::vector<RunFigureColumn>& run_figure_columns() {
       {"gaussians", "Gaussians", 0},
       {"ate.se3.rmse_percent_of_length", "SE(3) %", 2},
       {"ate.se3.rmse", "SE(3) m", 4},
+      {"ate.se3.orientation_rmse_deg", "rotation deg", 2, true},
       {"ate.sim3.rmse_percent_of_length", "Sim(3) %", 2},
       {"ate.sim3.scale", "scale", 3},
       {"images.psnr_corrected", "PSNR cc dB", 2},
@@ -28,13 +29,15 @@ const std::vector<RunFigureColumn>& run_figure_columns() {
 namespace {
 
 // The value at a dotted key path. A figure whose top-level section ("ate", "images") is absent, or
-// whose section holds {"error": ...} because that evaluation failed, is no figure; anything else
-// missing or mistyped is a broken file.
+// whose section holds {"error": ...} because that evaluation failed, is no figure, nor is an
+// `optional_leaf` key the section lacks (RunFigureColumn::added_later); anything else missing or
+// mistyped is a broken file.
 std::optional<double> figure_at(const JsonNode& node, std::string_view key, bool optional_section,
-                                std::vector<std::string>& notes) {
+                                bool optional_leaf, std::vector<std::string>& notes) {
   const size_t dot = key.find('.');
   const std::string part(key.substr(0, dot));
   if (dot == std::string_view::npos) {
+    if (optional_leaf && node.is_object() && !node.has(part.c_str())) return std::nullopt;
     const JsonNode value = node[part.c_str()];
     if (value.is_null()) return std::numeric_limits<double>::quiet_NaN();  // JSON's spelling of NaN
     return value.number();
@@ -46,7 +49,7 @@ std::optional<double> figure_at(const JsonNode& node, std::string_view key, bool
     if (std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
     return std::nullopt;
   }
-  return figure_at(section, key.substr(dot + 1), false, notes);
+  return figure_at(section, key.substr(dot + 1), false, optional_leaf, notes);
 }
 
 }  // namespace
@@ -64,7 +67,8 @@ RunFigures read_run_figures(const std::filesystem::path& folder_or_metrics) {
   run.seed = root["seed"].integer();
   for (const RunFigureColumn& column : run_figure_columns())
     // Top-level figures (wall_seconds, gaussians) are always written; sections only with ground truth.
-    run.values.push_back(figure_at(root, column.key, column.key.find('.') != std::string_view::npos, run.notes));
+    run.values.push_back(
+        figure_at(root, column.key, column.key.find('.') != std::string_view::npos, column.added_later, run.notes));
   return run;
 }
 

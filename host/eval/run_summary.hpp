@@ -21,10 +21,14 @@ struct RunFigureColumn {
   std::string_view key;
   std::string_view label;
   int decimals = 2;
+  // A figure later builds added to metrics.json: a run written before has none, where any other
+  // missing key inside a present section is a broken file.
+  bool added_later = false;
 };
 
-// wall time, Gaussians, ATE SE(3) (% of the path, m), ATE Sim(3) (% of the path, scale), PSNR and
-// SSIM colour-corrected, PSNR raw.
+// wall time, Gaussians, ATE SE(3) (% of the path, m), the rotation RMSE in degrees under the
+// orientations' own alignment, ATE Sim(3) (% of the path, scale), PSNR and SSIM colour-corrected,
+// PSNR raw.
 const std::vector<RunFigureColumn>& run_figure_columns();
 
 struct RunFigures {

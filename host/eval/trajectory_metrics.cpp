@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace e2egs::host {
 namespace {
@@ -33,6 +34,50 @@ bool degenerate(const Eigen::Matrix3Xd& estimate, const Eigen::Matrix3Xd& ground
   const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(sigma).singularValues();
   const double tolerance = s.maxCoeff() * 3.0 * std::numeric_limits<double>::epsilon();
   return (s.array() > tolerance).count() < 2;
+}
+
+// numpy's statistics of one list of errors (std with ddof = 0).
+struct ErrorStatistics {
+  double rmse, mean, median, max, min, stddev;
+};
+
+ErrorStatistics error_statistics(const std::vector<double>& errors) {
+  ErrorStatistics s;
+  const double n = static_cast<double>(errors.size());
+  double sum = 0.0, sum_sq = 0.0;
+  for (double e : errors) {
+    sum += e;
+    sum_sq += e * e;
+  }
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sum_sq / n);
+  double var = 0.0;
+  for (double e : errors) var += (e - s.mean) * (e - s.mean);
+  s.stddev = std::sqrt(var / n);
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t mid = sorted.size() / 2;
+  s.median = sorted.size() % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
+  s.min = sorted.front();
+  s.max = sorted.back();
+  return s;
+}
+
+// The rotation angle of R_a^T R_b in degrees, through the quaternion (2 atan2(|v|, |w|)), which
+// keeps its precision near 0 where evo's arccos((trace - 1) / 2) loses half the digits.
+double angle_between_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const Eigen::Quaterniond q(a.transpose() * b);
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / std::numbers::pi;
+}
+
+// argmin over rotations R of sum_i |R A_i - B_i|_F^2: the polar factor of sum_i B_i A_i^T.
+Eigen::Matrix3d chordal_alignment(const std::vector<StampedPose>& a, const std::vector<StampedPose>& b) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < a.size(); ++i) m += b[i].T_world_camera.linear() * a[i].T_world_camera.linear().transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
 }  // namespace
@@ -94,35 +139,43 @@ AteResult compute_ate(const Trajectory& estimate, const Trajectory& groundtruth,
   }
 
   r.aligned_estimate.reserve(est.size());
-  std::vector<double> errors;
+  std::vector<double> errors, rotation_errors;
   errors.reserve(est.size());
+  rotation_errors.reserve(est.size());
   for (size_t i = 0; i < est.size(); ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = r.rotation * est[i].T_world_camera.linear();
     T.translation() = r.scale * (r.rotation * est[i].T_world_camera.translation()) + r.translation;
     r.aligned_estimate.push_back({est[i].t, T});
     const double e = (r.matched_groundtruth[i].T_world_camera.translation() - T.translation()).norm();
+    const double angle = angle_between_deg(r.matched_groundtruth[i].T_world_camera.linear(), T.linear());
     errors.push_back(e);
-    r.errors.push_back({est[i].t, r.matched_groundtruth[i].t, e});
+    rotation_errors.push_back(angle);
+    r.errors.push_back({est[i].t, r.matched_groundtruth[i].t, e, angle});
   }
 
-  const double n = static_cast<double>(errors.size());
-  double sum = 0.0, sum_sq = 0.0;
-  for (double e : errors) {
-    sum += e;
-    sum_sq += e * e;
-  }
-  r.mean = sum / n;
-  r.rmse = std::sqrt(sum_sq / n);
-  double var = 0.0;
-  for (double e : errors) var += (e - r.mean) * (e - r.mean);
-  r.stddev = std::sqrt(var / n);
-  std::vector<double> sorted = errors;
-  std::sort(sorted.begin(), sorted.end());
-  const size_t mid = sorted.size() / 2;
-  r.median = sorted.size() % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
-  r.min = sorted.front();
-  r.max = sorted.back();
+  const ErrorStatistics position = error_statistics(errors), rotation = error_statistics(rotation_errors);
+  r.rmse = position.rmse;
+  r.mean = position.mean;
+  r.median = position.median;
+  r.max = position.max;
+  r.min = position.min;
+  r.stddev = position.stddev;
+  r.rotation_rmse_deg = rotation.rmse;
+  r.rotation_mean_deg = rotation.mean;
+  r.rotation_median_deg = rotation.median;
+  r.rotation_max_deg = rotation.max;
+
+  const Eigen::Matrix3d turn = options.alignment == Alignment::None ? Eigen::Matrix3d::Identity()
+                                                                    : chordal_alignment(est, r.matched_groundtruth);
+  std::vector<double> orientation_errors;
+  orientation_errors.reserve(est.size());
+  for (size_t i = 0; i < est.size(); ++i)
+    orientation_errors.push_back(
+        angle_between_deg(r.matched_groundtruth[i].T_world_camera.linear(), turn * est[i].T_world_camera.linear()));
+  const ErrorStatistics orientation = error_statistics(orientation_errors);
+  r.orientation_rmse_deg = orientation.rmse;
+  r.orientation_max_deg = orientation.max;
 
   r.groundtruth_length = path_length(groundtruth);
   for (size_t i = 1; i < r.matched_groundtruth.size(); ++i)

@@ -1,7 +1,8 @@
 #pragma once
-// Absolute trajectory error as evo's `evo_ape` computes it (translation part): associate the
-// estimate with the ground truth by timestamp, align the estimate's positions to the ground
-// truth's with Umeyama's method, and take statistics of the per-pose position errors.
+// Absolute trajectory error as evo's `evo_ape` computes it: associate the estimate with the ground
+// truth by timestamp, align the estimate's positions to the ground truth's with Umeyama's method,
+// and take statistics of the per-pose position errors (evo's default, the translation part) and of
+// the per-pose rotation angles (`--pose_relation angle_deg`, under the same alignment).
 //
 // Alignment follows evo's PoseTrajectory3D.align: Eigen::umeyama(estimate positions, ground-truth
 // positions) gives s, R, t with p_gt ~ s R p_est + t; every estimate pose is mapped to
@@ -37,12 +38,23 @@ struct PoseError {
   double t_estimate = 0.0;
   double t_groundtruth = 0.0;
   double error = 0.0;  // |p_gt - p_aligned estimate|, trajectory units (metres for the datasets)
+  double rotation_error_deg = 0.0;  // the angle of R_gt^T R_aligned estimate, degrees
 };
 
 struct AteResult {
   Alignment alignment = Alignment::Sim3;
   size_t matched = 0;  // associated pose pairs
   double rmse = 0.0, mean = 0.0, median = 0.0, max = 0.0, min = 0.0, stddev = 0.0;  // evo: "std"
+  // The same statistics of the rotation errors, degrees. The alignment's rotation turns the
+  // estimate's orientations as well as its positions, as evo aligns the whole pose; it is chosen
+  // for the positions alone, and on a nearly straight path its turn about the path is barely
+  // determined by them (the tiny room: 33 degrees off the turn that matches the orientations), so
+  // these errors can be mostly the alignment's.
+  double rotation_rmse_deg = 0.0, rotation_mean_deg = 0.0, rotation_median_deg = 0.0, rotation_max_deg = 0.0;
+  // The rotation errors after the turn that best matches the orientations alone (the chordal mean,
+  // argmin over R of sum |R R_est - R_gt|_F^2), applied instead of the positions' alignment's
+  // rotation: the error of the orientation path's shape. Alignment::None: the raw errors.
+  double orientation_rmse_deg = 0.0, orientation_max_deg = 0.0;
   // The alignment applied to the estimate: p -> scale * rotation * p + translation.
   double scale = 1.0;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();

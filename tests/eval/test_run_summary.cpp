@@ -54,7 +54,26 @@ TEST(RunSummary, ReadsEveryFigureOfARunWithGroundTruth) {
       EXPECT_EQ(*r.values[column_of(key)], value) << key;
     }
     EXPECT_TRUE(r.notes.empty());
+    // kAte is what runs before the rotation error wrote: no such figure, and no error.
+    EXPECT_FALSE(r.values[column_of("ate.se3.orientation_rmse_deg")].has_value());
   }
+}
+
+TEST(RunSummary, TheRotationErrorIsReadWhereTheRunWroteIt) {
+  TempDir dir;
+  dir.write("run/metrics.json",
+            metrics(R"({"se3": {"rmse": 0.0265, "rmse_percent_of_length": 2.02, "orientation_rmse_deg": 3.25},
+                        "sim3": {"rmse": 0.0228, "rmse_percent_of_length": 1.74, "scale": 1.036}})",
+                    kImages));
+  const host::RunFigures r = host::read_run_figures(dir / "run");
+  ASSERT_TRUE(r.values[column_of("ate.se3.orientation_rmse_deg")].has_value());
+  EXPECT_EQ(*r.values[column_of("ate.se3.orientation_rmse_deg")], 3.25);
+  dir.write("text/metrics.json",
+            metrics(R"({"se3": {"rmse": 0.0265, "rmse_percent_of_length": 2.02, "orientation_rmse_deg": "x"},
+                        "sim3": {"rmse": 0.0228, "rmse_percent_of_length": 1.74, "scale": 1.036}})",
+                    kImages));
+  expect_error([&] { host::read_run_figures(dir / "text"); },
+               {"text/metrics.json", "'ate.se3.orientation_rmse_deg' is not a number"});
 }
 
 TEST(RunSummary, ARunWithoutGroundTruthOrWithAFailedEvaluationHasNoSuchFigure) {

@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 namespace e2egs::testing {
@@ -54,6 +56,82 @@ TEST(Ate, RigidTransformVanishesAfterSe3Alignment) {
   for (size_t i = 0; i < gt.size(); ++i)
     EXPECT_LT((r.aligned_estimate[i].T_world_camera.matrix() - gt[i].T_world_camera.matrix()).cwiseAbs().maxCoeff(),
               1e-9);
+  EXPECT_LT(r.rotation_max_deg, 1e-7);
+  // Without alignment every orientation is kR off: the angle of kR itself.
+  const host::AteResult raw = host::compute_ate(est, gt, {Alignment::None, 0.01});
+  const double kR_angle_deg = Eigen::AngleAxisd(kR).angle() * 180.0 / std::numbers::pi;
+  for (const host::PoseError& e : raw.errors) EXPECT_NEAR(e.rotation_error_deg, kR_angle_deg, 1e-9);
+  EXPECT_NEAR(raw.rotation_rmse_deg, kR_angle_deg, 1e-9);
+  EXPECT_EQ(raw.orientation_rmse_deg, raw.rotation_rmse_deg);  // no alignment: no turn of its own
+  EXPECT_LT(r.orientation_max_deg, 1e-7);
+}
+
+// Orientations turned by one rotation the positions do not show (a camera mounted askew, or the
+// turn about a straight path that the positions leave undetermined): evo's rotation errors are that
+// turn's angle at every pose, the orientations' own alignment takes it out. With small per-pose
+// errors on top it leaves those, to first order.
+TEST(Ate, TheOrientationsOwnAlignmentTakesOutATurnThePositionsDoNotShow) {
+  const Trajectory gt = ground_truth(60, 0.05);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n;
+  std::vector<StampedPose> askew, noisy;
+  double sum_sq = 0.0;
+  for (const StampedPose& p : gt.poses()) {
+    askew.push_back({p.t, host::make_pose(kR * p.T_world_camera.linear(), p.T_world_camera.translation())});
+    const Eigen::Vector3d w = 1e-3 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    sum_sq += w.squaredNorm();
+    noisy.push_back({p.t, host::make_pose(kR * p.T_world_camera.linear() * host::so3_exp(w), p.T_world_camera.translation())});
+  }
+  const double kR_angle_deg = Eigen::AngleAxisd(kR).angle() * 180.0 / std::numbers::pi;
+  const host::AteResult r = host::compute_ate(Trajectory(askew), gt, {Alignment::Se3, 0.01});
+  EXPECT_NEAR(r.rotation_rmse_deg, kR_angle_deg, 1e-7);
+  EXPECT_NEAR(r.rotation_median_deg, kR_angle_deg, 1e-7);
+  EXPECT_LT(r.orientation_max_deg, 1e-7);
+  const host::AteResult noise = host::compute_ate(Trajectory(noisy), gt, {Alignment::Sim3, 0.01});
+  const double noise_rms_deg = std::sqrt(sum_sq / 60.0) * 180.0 / std::numbers::pi;
+  EXPECT_NEAR(noise.orientation_rmse_deg, noise_rms_deg, 0.05 * noise_rms_deg);
+  EXPECT_NEAR(noise.rotation_rmse_deg, kR_angle_deg, 0.1);
+}
+
+// evo_ape --pose_relation angle_deg: each pose's error is the angle of R_gt^T R_est. Orientations
+// turned about random axes by known angles, from 1e-7 rad (where arccos((trace - 1) / 2) would
+// return 0 or 2.6e-6 degrees) to 170 degrees; the positions untouched, so that no alignment moves
+// them and se3 gives the same angles.
+TEST(Ate, RotationErrorsAreEachPosesAngleFromTheTruth) {
+  const Trajectory gt = ground_truth(40, 0.05);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n;
+  std::vector<double> angles;
+  std::vector<StampedPose> turned;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    const double angle = i == 0 ? 1e-7 : i == 1 ? 170.0 * std::numbers::pi / 180.0 : 0.01 * static_cast<double>(i);
+    const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    // Right or left perturbation alike: the angle of R^T (R E) and of R^T (E R) is E's.
+    const Eigen::Matrix3d E = host::so3_exp(angle * axis);
+    const Eigen::Matrix3d R = gt[i].T_world_camera.linear();
+    turned.push_back({gt[i].t, host::make_pose(i % 2 ? R * E : E * R, gt[i].T_world_camera.translation())});
+    angles.push_back(angle * 180.0 / std::numbers::pi);
+  }
+  const Trajectory est(std::move(turned));
+  for (Alignment a : {Alignment::None, Alignment::Se3}) {
+    const host::AteResult r = host::compute_ate(est, gt, {a, 0.01});
+    ASSERT_EQ(r.errors.size(), angles.size());
+    for (size_t i = 0; i < angles.size(); ++i)
+      EXPECT_NEAR(r.errors[i].rotation_error_deg, angles[i], 1e-9 * std::max(1.0, angles[i])) << i;
+    EXPECT_NEAR(r.errors[0].rotation_error_deg, 1e-7 * 180.0 / std::numbers::pi, 1e-12);
+    double sum = 0.0, sum_sq = 0.0;
+    for (double d : angles) {
+      sum += d;
+      sum_sq += d * d;
+    }
+    std::vector<double> sorted = angles;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_NEAR(r.rotation_mean_deg, sum / 40.0, 1e-9);
+    EXPECT_NEAR(r.rotation_rmse_deg, std::sqrt(sum_sq / 40.0), 1e-9);
+    EXPECT_NEAR(r.rotation_median_deg, 0.5 * (sorted[19] + sorted[20]), 1e-9);
+    EXPECT_NEAR(r.rotation_max_deg, 170.0, 1e-9);
+    EXPECT_LT(r.rmse, 1e-12);  // the positions are the truth's
+  }
 }
 
 TEST(Ate, NoAlignmentReportsTheRawPositionErrors) {

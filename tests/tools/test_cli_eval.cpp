@@ -57,7 +57,12 @@ TEST(CliEval, TrajectoryAteWithJsonAndReport) {
   EXPECT_TRUE(has(r.output, "30 poses matched")) << r.output;
   EXPECT_TRUE(has(r.output, "alignment sim3 (scale 2)")) << r.output;
   EXPECT_TRUE(has(r.output, "ATE rmse")) << r.output;
+  EXPECT_TRUE(has(r.output, "rotation error (degrees) rmse")) << r.output;
   const nlohmann::json j = read_json(dir / "ate.json");
+  // The orientations are R's turn of the truth's, which the alignment undoes.
+  EXPECT_LT(j["trajectory"]["rotation_rmse_deg"].get<double>(), 1e-5);
+  EXPECT_LT(j["trajectory"]["errors"][3]["rotation_error_deg"].get<double>(), 1e-5);
+  EXPECT_LT(j["trajectory"]["orientation_rmse_deg"].get<double>(), 1e-5);
   EXPECT_EQ(j["trajectory"]["matched"], 30);
   EXPECT_LT(j["trajectory"]["rmse"].get<double>(), 1e-6);  // TUM files carry 9 digits
   EXPECT_NEAR(j["trajectory"]["scale"].get<double>(), 2.0, 1e-6);
