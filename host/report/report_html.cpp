@@ -93,6 +93,8 @@ void add_trajectory_evaluation(ReportData& report, const AteResult& ate) {
   row("ATE median", ate.median);
   row("ATE max", ate.max);
   row("ATE std", ate.stddev);
+  row("rotation RMSE, degrees (evo: this alignment)", ate.rotation_rmse_deg);
+  row("rotation RMSE, degrees (orientations aligned alone)", ate.orientation_rmse_deg);
   if (ate.alignment == Alignment::Sim3) row("alignment scale", ate.scale);
   row("ground-truth length", ate.groundtruth_length);
 }

@@ -69,6 +69,7 @@ TEST(CliEval, TrajectoryAteWithJsonAndReport) {
   EXPECT_EQ(j["trajectory"]["errors"].size(), 30u);
   EXPECT_FALSE(j.contains("images"));
   EXPECT_TRUE(std::filesystem::exists(dir / "report.html"));
+  EXPECT_TRUE(has(dir.read("report.html"), "rotation RMSE, degrees (orientations aligned alone)"));
 
   const CliResult se3 = run_cli("eval --align se3 --est " + f.est.string() + " --gt " + f.gt.string());
   ASSERT_EQ(se3.exit_code, 0) << se3.output;
