@@ -80,7 +80,8 @@ TEST(Ate, TheOrientationsOwnAlignmentTakesOutATurnThePositionsDoNotShow) {
     askew.push_back({p.t, host::make_pose(kR * p.T_world_camera.linear(), p.T_world_camera.translation())});
     const Eigen::Vector3d w = 1e-3 * Eigen::Vector3d(n(rng), n(rng), n(rng));
     sum_sq += w.squaredNorm();
-    noisy.push_back({p.t, host::make_pose(kR * p.T_world_camera.linear() * host::so3_exp(w), p.T_world_camera.translation())});
+    noisy.push_back(
+        {p.t, host::make_pose(kR * p.T_world_camera.linear() * host::so3_exp(w), p.T_world_camera.translation())});
   }
   const double kR_angle_deg = Eigen::AngleAxisd(kR).angle() * 180.0 / std::numbers::pi;
   const host::AteResult r = host::compute_ate(Trajectory(askew), gt, {Alignment::Se3, 0.01});
