@@ -166,16 +166,19 @@ AteResult compute_ate(const Trajectory& estimate, const Trajectory& groundtruth,
   r.rotation_median_deg = rotation.median;
   r.rotation_max_deg = rotation.max;
 
-  const Eigen::Matrix3d turn = options.alignment == Alignment::None ? Eigen::Matrix3d::Identity()
-                                                                    : chordal_alignment(est, r.matched_groundtruth);
-  std::vector<double> orientation_errors;
-  orientation_errors.reserve(est.size());
-  for (size_t i = 0; i < est.size(); ++i)
-    orientation_errors.push_back(
-        angle_between_deg(r.matched_groundtruth[i].T_world_camera.linear(), turn * est[i].T_world_camera.linear()));
-  const ErrorStatistics orientation = error_statistics(orientation_errors);
-  r.orientation_rmse_deg = orientation.rmse;
-  r.orientation_max_deg = orientation.max;
+  r.orientation_rmse_deg = rotation.rmse;  // no alignment: no turn of its own
+  r.orientation_max_deg = rotation.max;
+  if (options.alignment != Alignment::None) {
+    const Eigen::Matrix3d turn = chordal_alignment(est, r.matched_groundtruth);
+    std::vector<double> orientation_errors;
+    orientation_errors.reserve(est.size());
+    for (size_t i = 0; i < est.size(); ++i)
+      orientation_errors.push_back(
+          angle_between_deg(r.matched_groundtruth[i].T_world_camera.linear(), turn * est[i].T_world_camera.linear()));
+    const ErrorStatistics orientation = error_statistics(orientation_errors);
+    r.orientation_rmse_deg = orientation.rmse;
+    r.orientation_max_deg = orientation.max;
+  }
 
   r.groundtruth_length = path_length(groundtruth);
   for (size_t i = 1; i < r.matched_groundtruth.size(); ++i)
