@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -118,6 +119,23 @@ class Locator {
   std::map<std::string, std::string> overrides_;
 };
 
+// Keys renamed after configs with the former name were written (a run's config.toml, scripts):
+// section, former name, name. The former name still reads; both in one section is an error.
+constexpr std::array<std::array<const char*, 3>, 1> kFormerKeyNames{{{"loss", "edge_weighted", "edge"}}};
+
+// The former name of `section`.`key`, or nullptr.
+const char* former_key_name(std::string_view section, std::string_view key) {
+  for (const auto& [s, former, name] : kFormerKeyNames)
+    if (section == s && key == name) return former;
+  return nullptr;
+}
+
+bool is_former_key_name(std::string_view section, std::string_view key) {
+  for (const auto& [s, former, name] : kFormerKeyNames)
+    if (section == s && key == former) return true;
+  return false;
+}
+
 class Reader {
  public:
   Reader(const toml::table& root, const Locator& locator) : root_(root), locator_(locator) {}
@@ -169,14 +187,21 @@ class Reader {
   }
 
   [[noreturn]] void fail(const toml::node* node, const char* key, const std::string& what) const {
-    locator_.fail(node, section_ + "." + key, what);
+    const char* former = former_key_name(section_, key);
+    const bool as_former = former && table_ && node && table_->get(former) == node;
+    locator_.fail(node, section_ + "." + (as_former ? former : key), what);
   }
 
  private:
   static std::string range_words(const std::string& range) {
     return range[0] == '[' || range[0] == '(' ? "in " + range : range;
   }
-  const toml::node* find(const char* key) const { return table_ ? table_->get(key) : nullptr; }
+  const toml::node* find(const char* key) const {
+    if (!table_) return nullptr;
+    if (const toml::node* node = table_->get(key)) return node;
+    const char* former = former_key_name(section_, key);
+    return former ? table_->get(former) : nullptr;
+  }
 
   const toml::table& root_;
   const Locator& locator_;
@@ -242,9 +267,16 @@ void reject_unknown(const toml::table& root, const Locator& locator) {
     if (known == names.end()) locator.fail(&node, section, "is not a known config section");
     const toml::table* table = node.as_table();
     if (!table) locator.fail(&node, section, "must be a table (a [section])");
-    for (const auto& [key, value] : *table)
-      if (!known->second.count(std::string(key.str())))
-        locator.fail(&value, section + "." + std::string(key.str()), "is not a known config key");
+    for (const auto& [key, value] : *table) {
+      const std::string name(key.str());
+      if (known->second.count(name)) continue;
+      if (!is_former_key_name(section, name))
+        locator.fail(&value, section + "." + name, "is not a known config key");
+      for (const auto& [s, former, renamed] : kFormerKeyNames)
+        if (section == s && name == former && table->get(renamed))
+          locator.fail(&value, section + "." + name,
+                       fmt::format("is the former name of '{}.{}'; give one of them", section, renamed));
+    }
   }
 }
 
@@ -315,7 +347,12 @@ void apply_override(toml::table& root, const std::string& key, const std::string
   toml::node* child = root.get(section);
   if (!child) child = &root.insert_or_assign(section, toml::table{}).first->second;
   if (!child->is_table()) throw InputError(fmt::format("--set {}={}: '{}' is not a table", key, value, section));
-  child->as_table()->insert_or_assign(key.substr(dot + 1), *parsed.get("v"));
+  toml::table& table = *child->as_table();
+  const std::string name = key.substr(dot + 1);
+  table.insert_or_assign(name, *parsed.get("v"));
+  // The setting's other name, in a file, is what this replaces.
+  for (const auto& [s, former, renamed] : kFormerKeyNames)
+    if (section == s && (name == former || name == renamed)) table.erase(name == former ? renamed : former);
 }
 
 Config parse_on(Config base, std::string_view text, const std::string& source, const Overrides& overrides,

@@ -106,7 +106,7 @@ struct EdgeInitConfig {
 };
 
 struct LossConfig {
-  bool edge_weighted = true;  // false: beta = 0, the plain event loss
+  bool edge = true;  // the paper's edge loss, weight 1 + beta M; false: beta = 0, the plain event loss
   double beta = 1.0;
   double lambda = 0.1;
   LossLog log = LossLog::LinLog;

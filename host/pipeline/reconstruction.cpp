@@ -119,7 +119,7 @@ struct Reconstruction::State {
   }
 
   size_t chunks() const { return boundaries.size() - 1; }
-  bool edge_weighted() const { return config.loss.edge_weighted && config.loss.beta > 0; }
+  bool edge_weighted() const { return config.loss.edge && config.loss.beta > 0; }
 
   uint32_t planned_iterations() const;
   void initialise(const std::function<void(const std::string&)>& warn);

@@ -10,7 +10,7 @@
 //             then Gaussians and the knots of the last window_chunks chunks
 //   global    every global_every chunks all chunks, and a final global adjustment at the end
 // Every iteration draws window.per_iteration event windows over the stage's span; the loss is the
-// edge-weighted E2EGS loss (loss.edge_weighted) against each window's chunk edge map.
+// edge-weighted E2EGS loss (loss.edge) against each window's chunk edge map.
 
 #include "engine/context.hpp"
 #include "engine/pipeline.hpp"

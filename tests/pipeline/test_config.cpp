@@ -71,12 +71,12 @@ TEST(Config, PresetsLoadAndRoundTrip) {
 
 TEST(Config, OverridesOfEachType) {
   const Config c = preset_config("tiny", parse_set_arguments({"loss.beta=2.5", "init.gaussians=2400",
-                                                              "loss.edge_weighted=false", "window.mode=\"time\"",
+                                                              "loss.edge=false", "window.mode=\"time\"",
                                                               "lr.pose=2", "edges.rule=\"median_mad\"",
                                                               "run.seed=9007199254740993"}));
   EXPECT_DOUBLE_EQ(c.loss.beta, 2.5);
   EXPECT_EQ(c.init.gaussians, 2400u);
-  EXPECT_FALSE(c.loss.edge_weighted);
+  EXPECT_FALSE(c.loss.edge);
   EXPECT_EQ(c.window.mode, WindowMode::Time);
   EXPECT_DOUBLE_EQ(c.lr.pose, 2.0);  // an integer where a number is expected
   EXPECT_EQ(c.edges.rule, host::PatchThresholdRule::MedianMad);
@@ -84,6 +84,29 @@ TEST(Config, OverridesOfEachType) {
   EXPECT_EQ(c.mapping.iterations, preset_config("tiny").mapping.iterations);  // the rest untouched
   // Overrides win over the file.
   EXPECT_DOUBLE_EQ(parse_config("[loss]\nbeta = 3\n", "f.toml", {{"loss.beta", "4"}}).loss.beta, 4.0);
+}
+
+// loss.edge was loss.edge_weighted until the spelling of the ablation (--set loss.edge=false)
+// was taken: configs written before, a run's config.toml among them, still read.
+TEST(Config, TheFormerNameOfAKeyStillReads) {
+  EXPECT_FALSE(parse_config("[loss]\nedge_weighted = false\n", "old.toml").loss.edge);
+  // A --set replaces the file's value whichever name either uses.
+  EXPECT_TRUE(parse_config("[loss]\nedge_weighted = false\n", "old.toml", {{"loss.edge", "true"}}).loss.edge);
+  EXPECT_FALSE(parse_config("[loss]\nedge = true\n", "new.toml", {{"loss.edge_weighted", "false"}}).loss.edge);
+  EXPECT_FALSE(preset_config("tiny", parse_set_arguments({"loss.edge_weighted=false"})).loss.edge);
+  EXPECT_TRUE(preset_config("tiny").loss.edge);
+  // Errors name the key as it was written.
+  expect_error([] { parse_config("[loss]\nbeta = 2\nedge_weighted = 1\n", "old.toml"); },
+               {"old.toml:3:", "'loss.edge_weighted' must be true or false"});
+  expect_error([] { preset_config("tiny", parse_set_arguments({"loss.edge_weighted=yes"})); },
+               {"--set loss.edge_weighted=yes", "'loss.edge_weighted' must be true or false"});
+  // Both names at once: which one is meant is not for the reader to guess.
+  expect_error([] { parse_config("[loss]\nedge = true\nedge_weighted = false\n", "c.toml"); },
+               {"c.toml:3:", "'loss.edge_weighted' is the former name of 'loss.edge'; give one of them"});
+  // The written config uses the name.
+  const std::string written = config_to_toml(parse_config("[loss]\nedge_weighted = false\n", "old.toml"));
+  EXPECT_NE(written.find("\nedge = false\n"), std::string::npos);
+  EXPECT_EQ(written.find("edge_weighted ="), std::string::npos);
 }
 
 TEST(Config, ErrorsNameTheKey) {
@@ -95,7 +118,7 @@ TEST(Config, ErrorsNameTheKey) {
                {"c.toml:2:", "'init.gaussians' must be an integer"});
   expect_error([] { parse_config("[window]\nmode = 3\n", "c.toml"); }, {"'window.mode' must be a string", "time, count"});
   expect_error([] { parse_config("[window]\nmode = \"tiem\"\n", "c.toml"); }, {"'window.mode' must be one of time, count, got 'tiem'"});
-  expect_error([] { parse_config("[loss]\nedge_weighted = 1\n", "c.toml"); }, {"'loss.edge_weighted' must be true or false"});
+  expect_error([] { parse_config("[loss]\nedge = 1\n", "c.toml"); }, {"c.toml:2:", "'loss.edge' must be true or false"});
   expect_error([] { parse_config("[loss]\nbeta = \"big\"\n", "c.toml"); }, {"'loss.beta' must be a number"});
   expect_error([] { parse_config("[loss]\nlambda = 2\n", "c.toml"); }, {"c.toml:2:", "'loss.lambda' must be in [0, 1], got 2"});
   expect_error([] { parse_config("[lr]\nmeans = 0\n", "c.toml"); }, {"'lr.means' must be in (0, 10], got 0"});
@@ -197,7 +220,7 @@ TEST(Config, EveryKeyIsDocumented) {
        {"chunk.duration", "window.mode", "window.dt_min", "window.dt_max", "window.events_min", "window.events_max",
         "window.per_iteration", "init.mode", "init.chunks", "init.iterations", "init.gaussians", "init.r_edge",
         "init.depth_min", "init.depth_max", "init.random_extent", "edges.windows", "edges.patch_size", "edges.overlap",
-        "edges.sigma", "edges.rule", "edges.mad_k", "edges.noise_k", "edges.pixel_k", "edges.sigma_post", "edges.closing_radius", "loss.edge_weighted",
+        "edges.sigma", "edges.rule", "edges.mad_k", "edges.noise_k", "edges.pixel_k", "edges.sigma_post", "edges.closing_radius", "loss.edge",
         "loss.beta", "loss.lambda", "loss.log", "loss.border", "loss.alpha_threshold", "tracking.iterations",
         "tracking.lr_pose", "tracking.constant_velocity", "mapping.window_chunks", "mapping.every",
         "mapping.iterations", "mapping.global_every", "mapping.global_iterations", "mapping.final_iterations",
