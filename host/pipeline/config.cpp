@@ -130,10 +130,11 @@ const char* former_key_name(std::string_view section, std::string_view key) {
   return nullptr;
 }
 
-bool is_former_key_name(std::string_view section, std::string_view key) {
+// The name that `section`.`key` is the former name of, or nullptr.
+const char* renamed_key_name(std::string_view section, std::string_view key) {
   for (const auto& [s, former, name] : kFormerKeyNames)
-    if (section == s && key == former) return true;
-  return false;
+    if (section == s && key == former) return name;
+  return nullptr;
 }
 
 class Reader {
@@ -270,12 +271,11 @@ void reject_unknown(const toml::table& root, const Locator& locator) {
     for (const auto& [key, value] : *table) {
       const std::string name(key.str());
       if (known->second.count(name)) continue;
-      if (!is_former_key_name(section, name))
-        locator.fail(&value, section + "." + name, "is not a known config key");
-      for (const auto& [s, former, renamed] : kFormerKeyNames)
-        if (section == s && name == former && table->get(renamed))
-          locator.fail(&value, section + "." + name,
-                       fmt::format("is the former name of '{}.{}'; give one of them", section, renamed));
+      const char* renamed = renamed_key_name(section, name);
+      if (!renamed) locator.fail(&value, section + "." + name, "is not a known config key");
+      if (table->get(renamed))
+        locator.fail(&value, section + "." + name,
+                     fmt::format("is the former name of '{}.{}'; give one of them", section, renamed));
     }
   }
 }
@@ -351,8 +351,9 @@ void apply_override(toml::table& root, const std::string& key, const std::string
   const std::string name = key.substr(dot + 1);
   table.insert_or_assign(name, *parsed.get("v"));
   // The setting's other name, in a file, is what this replaces.
-  for (const auto& [s, former, renamed] : kFormerKeyNames)
-    if (section == s && (name == former || name == renamed)) table.erase(name == former ? renamed : former);
+  const char* other = former_key_name(section, name);
+  if (!other) other = renamed_key_name(section, name);
+  if (other) table.erase(other);
 }
 
 Config parse_on(Config base, std::string_view text, const std::string& source, const Overrides& overrides,

@@ -132,7 +132,9 @@ void visit_config(C& c, V& v) {
   v.real("f_dc", c.edge_init.f_dc, {-10, 10}, "initial DC coefficient (0: grey 0.5)");
 
   v.section("loss", "the training loss (paper Sec. 3.4)");
-  v.boolean("edge", c.loss.edge, "the edge loss: weight the event loss by 1 + beta M; false: beta = 0 (formerly loss.edge_weighted, still read)");
+  v.boolean("edge", c.loss.edge,
+            "the edge loss: weight the event loss by 1 + beta M; false: beta = 0 (formerly loss.edge_weighted, "
+            "still read)");
   v.real("beta", c.loss.beta, {0, 1000}, "beta of the edge weight 1 + beta M(x)");
   v.real("lambda", c.loss.lambda, kUnit, "lambda: L = (1 - lambda) L_edge + lambda (1 - SSIM)");
   v.choice("log", c.loss.log, kLossLogs,

@@ -118,7 +118,8 @@ TEST(Config, ErrorsNameTheKey) {
                {"c.toml:2:", "'init.gaussians' must be an integer"});
   expect_error([] { parse_config("[window]\nmode = 3\n", "c.toml"); }, {"'window.mode' must be a string", "time, count"});
   expect_error([] { parse_config("[window]\nmode = \"tiem\"\n", "c.toml"); }, {"'window.mode' must be one of time, count, got 'tiem'"});
-  expect_error([] { parse_config("[loss]\nedge = 1\n", "c.toml"); }, {"c.toml:2:", "'loss.edge' must be true or false"});
+  expect_error([] { parse_config("[loss]\nedge = 1\n", "c.toml"); },
+               {"c.toml:2:", "'loss.edge' must be true or false"});
   expect_error([] { parse_config("[loss]\nbeta = \"big\"\n", "c.toml"); }, {"'loss.beta' must be a number"});
   expect_error([] { parse_config("[loss]\nlambda = 2\n", "c.toml"); }, {"c.toml:2:", "'loss.lambda' must be in [0, 1], got 2"});
   expect_error([] { parse_config("[lr]\nmeans = 0\n", "c.toml"); }, {"'lr.means' must be in (0, 10], got 0"});
@@ -220,8 +221,9 @@ TEST(Config, EveryKeyIsDocumented) {
        {"chunk.duration", "window.mode", "window.dt_min", "window.dt_max", "window.events_min", "window.events_max",
         "window.per_iteration", "init.mode", "init.chunks", "init.iterations", "init.gaussians", "init.r_edge",
         "init.depth_min", "init.depth_max", "init.random_extent", "edges.windows", "edges.patch_size", "edges.overlap",
-        "edges.sigma", "edges.rule", "edges.mad_k", "edges.noise_k", "edges.pixel_k", "edges.sigma_post", "edges.closing_radius", "loss.edge",
-        "loss.beta", "loss.lambda", "loss.log", "loss.border", "loss.alpha_threshold", "tracking.iterations",
+        "edges.sigma", "edges.rule", "edges.mad_k", "edges.noise_k", "edges.pixel_k", "edges.sigma_post",
+        "edges.closing_radius", "loss.edge", "loss.beta", "loss.lambda", "loss.log", "loss.border",
+        "loss.alpha_threshold", "tracking.iterations",
         "tracking.lr_pose", "tracking.constant_velocity", "mapping.window_chunks", "mapping.every",
         "mapping.iterations", "mapping.global_every", "mapping.global_iterations", "mapping.final_iterations",
         "mapping.new_gaussians", "mapping.new_alpha_threshold", "lr.means", "lr.log_scales", "lr.rotation",
