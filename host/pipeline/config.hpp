@@ -149,6 +149,11 @@ struct TrackingConfig {
   // The constant-velocity seed (and the prior's mean) with the last knot interval's roll rate times
   // 1 - seed_roll_decay (motion_priors.hpp roll_decayed_step); 0: constant velocity in every axis.
   double seed_roll_decay = 0.0;
+  // ... and with the rotation rate's change over the last seed_rotation_trend_chunks knot intervals,
+  // per interval, times seed_rotation_trend carried on (motion_priors.hpp rotation_trend_step), the
+  // translation at constant velocity; 0: constant velocity.
+  double seed_rotation_trend = 0.0;
+  uint32_t seed_rotation_trend_chunks = 6;
   bool operator==(const TrackingConfig&) const = default;
 };
 

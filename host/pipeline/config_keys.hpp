@@ -188,6 +188,12 @@ void visit_config(C& c, V& v) {
   v.real("seed_roll_decay", c.tracking.seed_roll_decay, {0, 1},
          "tracking's constant-velocity seed, and so the prior's mean, with the last knot interval's roll rate (about "
          "the optical axis) times 1 - this; 0: constant velocity in every axis");
+  v.real("seed_rotation_trend", c.tracking.seed_rotation_trend, {0, 10},
+         "tracking's seed, and so the prior's mean, with the rotation rate's change over the last "
+         "seed_rotation_trend_chunks knot intervals (per interval) times this carried on, the translation at "
+         "constant velocity; 0: constant velocity, 1: a constant angular acceleration");
+  v.integer("seed_rotation_trend_chunks", c.tracking.seed_rotation_trend_chunks, {1, 1000},
+            "knot intervals over which seed_rotation_trend measures the rotation rate's change");
 
   v.section("mapping", "bundle adjustment of poses and Gaussians");
   v.integer("window_chunks", c.mapping.window_chunks, {1, 100000}, "chunks in the local window (IncEventGS: 20-25)");

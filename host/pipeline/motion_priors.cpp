@@ -65,6 +65,15 @@ Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay)
   return decayed;
 }
 
+Vector6d rotation_trend_step(const Vector6d& step, const Vector6d& earlier_step, double fraction, uint32_t chunks) {
+  if (!(fraction >= 0.0 && std::isfinite(fraction)) || chunks == 0)
+    throw std::invalid_argument(fmt::format("motion prior: rotation trend {} over {} chunks", fraction, chunks));
+  Vector6d carried = step;
+  if (fraction == 0.0) return carried;
+  carried.tail<3>() += fraction * (step.tail<3>() - earlier_step.tail<3>()) / static_cast<double>(chunks);
+  return carried;
+}
+
 namespace {
 
 // The mean of knot k's prior at reach 2: the cubic (quadratic at a path end) through the knots up

@@ -51,6 +51,16 @@ Matrix6d roll_scaled_precision(const Matrix6d& precision, double roll_stiffness)
 // [0, 1].
 Eigen::Isometry3d roll_decayed_step(const Eigen::Isometry3d& step, double decay);
 
+// A constant-velocity step's twist (Log(T_k T_{k-1}^-1) of T_cw knots, [rho; theta] in the camera
+// frame) with the rotation rate's trend carried on: theta + fraction (theta - theta_earlier) / chunks,
+// theta_earlier the rotation of the step `chunks` knot intervals before; the translation is kept.
+// Fraction 1 continues a constant angular acceleration about a fixed camera axis exactly; 0 returns
+// the step itself. The constant-velocity seed under-follows a pan that speeds up or slows down
+// (docs/reconstruction-log.md, stop 49); carried on for the translation too, the trend runs the
+// vertical step off along the step-for-tilt combination the events do not see (stop 15). Throws
+// std::invalid_argument unless fraction is finite and >= 0 and chunks >= 1.
+Vector6d rotation_trend_step(const Vector6d& step, const Vector6d& earlier_step, double fraction, uint32_t chunks);
+
 // For every knot k in [first_knot, last_knot] with a neighbour on both sides (1 <= k < size - 1),
 // a prior with mean at fraction (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}) of the geodesic from knot
 // k - 1 to knot k + 1, at the current knots: zero on a constant-velocity trajectory. The caller

@@ -339,7 +339,13 @@ Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
   // Knot k at constant velocity from knots k - 2 and k - 1 (or a copy of knot k - 1).
   if (!config.tracking.constant_velocity || k < 2) return trajectory.knot(k - 1);
   const double ratio = (boundaries[k] - boundaries[k - 1]) / (trajectory.time(k - 1) - trajectory.time(k - 2));
-  const Vector6d eta = se3_log(trajectory.knot(k - 1) * trajectory.knot(k - 2).inverse(Eigen::Isometry));
+  Vector6d eta = se3_log(trajectory.knot(k - 1) * trajectory.knot(k - 2).inverse(Eigen::Isometry));
+  const uint32_t trend_chunks = config.tracking.seed_rotation_trend_chunks;
+  if (config.tracking.seed_rotation_trend > 0 && k >= trend_chunks + 2) {
+    const Vector6d earlier =
+        se3_log(trajectory.knot(k - 1 - trend_chunks) * trajectory.knot(k - 2 - trend_chunks).inverse(Eigen::Isometry));
+    eta = rotation_trend_step(eta, earlier, config.tracking.seed_rotation_trend, trend_chunks);
+  }
   return roll_decayed_step(se3_exp(ratio * eta), config.tracking.seed_roll_decay) * trajectory.knot(k - 1);
 }
 

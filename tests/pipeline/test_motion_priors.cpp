@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace e2egs::testing {
 namespace {
@@ -23,6 +25,7 @@ using host::pipeline::motion_prior_precision;
 using host::pipeline::smoothness_priors;
 using host::pipeline::SmoothingReach;
 using host::pipeline::roll_decayed_step;
+using host::pipeline::rotation_trend_step;
 using host::pipeline::roll_scaled_precision;
 using host::pipeline::speed_held_precision;
 
@@ -422,6 +425,42 @@ TEST(MotionPriors, RollDecayedStepScalesOnlyTheRollRate) {
   EXPECT_THROW(roll_decayed_step(step, -0.1), std::invalid_argument);
   EXPECT_THROW(roll_decayed_step(step, 1.5), std::invalid_argument);
   EXPECT_THROW(roll_decayed_step(step, std::nan("")), std::invalid_argument);
+}
+
+// Tracking's seed with the rotation rate's trend: on knots turning at a constant angular
+// acceleration about a fixed camera axis, fraction 1 predicts the next step's rotation to rounding;
+// a fraction scales the carried change, the translation stays, and 0 is the step itself, bit for bit.
+TEST(MotionPriors, RotationTrendStepContinuesAConstantAngularAcceleration) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, -0.9, 0.3).normalized();
+  const Eigen::Vector3d rho(0.031, -0.004, 0.012);
+  const double rate = 0.009, acceleration = 0.0007;  // radians per knot interval, and its change per interval
+  std::vector<Eigen::Isometry3d> knots{Eigen::Isometry3d::Identity()};
+  for (int k = 1; k <= 12; ++k) {
+    Vector6d xi;
+    xi << rho, (rate + acceleration * k) * axis;
+    knots.push_back(se3_exp(xi) * knots.back());  // T_k = Exp(xi_k) T_{k-1}, xi_k's rotation in camera k's frame
+  }
+  const auto step_to = [&](size_t k) { return se3_log(knots[k] * knots[k - 1].inverse(Eigen::Isometry)); };
+  for (uint32_t chunks : {1u, 3u, 6u}) {
+    const size_t k = 12;  // predict knot k's step from the steps ending at knots k - 1 and k - 1 - chunks
+    const Vector6d predicted = rotation_trend_step(step_to(k - 1), step_to(k - 1 - chunks), 1.0, chunks);
+    const Vector6d truth = step_to(k);
+    EXPECT_NEAR((predicted.tail<3>() - truth.tail<3>()).norm(), 0.0, 1e-12) << chunks;
+    EXPECT_TRUE(predicted.head<3>() == step_to(k - 1).head<3>()) << chunks;
+    // Constant velocity (the step before) misses by one interval's change of the rate.
+    EXPECT_NEAR((step_to(k - 1).tail<3>() - truth.tail<3>()).norm(), acceleration, 1e-12);
+    const Vector6d half = rotation_trend_step(step_to(k - 1), step_to(k - 1 - chunks), 0.5, chunks);
+    EXPECT_NEAR((half.tail<3>() - (step_to(k - 1).tail<3>() + 0.5 * acceleration * axis)).norm(), 0.0, 1e-12);
+  }
+  Vector6d xi;
+  xi << 0.03, -0.01, 0.02, 0.004, -0.011, 0.006;
+  Vector6d earlier;
+  earlier << -0.02, 0.05, 0.01, 0.001, 0.002, -0.003;
+  EXPECT_TRUE(rotation_trend_step(xi, earlier, 0.0, 6) == xi);
+  EXPECT_THROW(rotation_trend_step(xi, earlier, -0.1, 6), std::invalid_argument);
+  EXPECT_THROW(rotation_trend_step(xi, earlier, std::nan(""), 6), std::invalid_argument);
+  EXPECT_THROW(rotation_trend_step(xi, earlier, std::numeric_limits<double>::infinity(), 6), std::invalid_argument);
+  EXPECT_THROW(rotation_trend_step(xi, earlier, 1.0, 0), std::invalid_argument);
 }
 
 }  // namespace
