@@ -336,7 +336,8 @@ void Reconstruction::State::initialise(const std::function<void(const std::strin
 }
 
 Eigen::Isometry3d Reconstruction::State::extrapolated_knot(size_t k) const {
-  // Knot k at constant velocity from knots k - 2 and k - 1 (or a copy of knot k - 1).
+  // Knot k at constant velocity from knots k - 2 and k - 1 (or a copy of knot k - 1), the rotation rate's
+  // trend carried on where tracking.seed_rotation_trend asks for it and the knots reach back far enough.
   if (!config.tracking.constant_velocity || k < 2) return trajectory.knot(k - 1);
   const double ratio = (boundaries[k] - boundaries[k - 1]) / (trajectory.time(k - 1) - trajectory.time(k - 2));
   Vector6d eta = se3_log(trajectory.knot(k - 1) * trajectory.knot(k - 2).inverse(Eigen::Isometry));
